@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.20)
+project(pardem-mpi VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(FeatureSummary)
+include(cmake/PardemOptionalDependency.cmake)
+
+option(PARDEM_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
+option(PARDEM_TESTS "Build the test suite" ON)
+
+# Required dependencies (Debian 12: openmpi, libhdf5-openmpi-dev, libeigen3-dev, libtomlplusplus-dev)
+find_package(MPI REQUIRED COMPONENTS CXX)
+set_package_properties(MPI PROPERTIES TYPE REQUIRED PURPOSE "distributed ranks")
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+set_package_properties(Eigen3 PROPERTIES TYPE REQUIRED PURPOSE "small vectors and tensors")
+find_package(tomlplusplus 3 REQUIRED)
+set_package_properties(tomlplusplus PROPERTIES TYPE REQUIRED PURPOSE "job files")
+set(HDF5_PREFER_PARALLEL ON)
+find_package(HDF5 REQUIRED COMPONENTS C)
+set_package_properties(HDF5 PROPERTIES TYPE REQUIRED PURPOSE "time series, snapshots, checkpoints")
+if(NOT HDF5_IS_PARALLEL)
+  message(FATAL_ERROR "pardem-mpi needs a parallel (MPI) HDF5; on Debian install libhdf5-openmpi-dev")
+endif()
+
+# Optional dependencies: found now, used by later work (load balancing, energy minimisation).
+pardem_optional_dependency(METIS "graph partitioner for load balancing (later work)")
+pardem_optional_dependency(PETSc "TAO energy minimisation (later work)")
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+# Bitwise reproducibility: never contract a*b+c into an FMA behind our back (different kernel
+# variants and inlining decisions would otherwise round differently). No -ffast-math anywhere.
+add_compile_options(-ffp-contract=off)
+if(PARDEM_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+add_subdirectory(src)
+if(PARDEM_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+feature_summary(WHAT ALL FATAL_ON_MISSING_REQUIRED_PACKAGES)

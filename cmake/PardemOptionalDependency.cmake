@@ -1,0 +1,32 @@
+# pardem_optional_dependency(NAME PURPOSE): one switch per optional library.
+#   PARDEM_REQUIRE_<NAME>=ON  makes a missing library a configure error;
+#   PARDEM_ENABLE_<NAME>      is the result (ON when found), reported by feature_summary,
+#   pardem::<name-lowercase>  an imported target when found.
+macro(pardem_optional_dependency NAME PURPOSE)
+  option(PARDEM_REQUIRE_${NAME} "Fail if ${NAME} is not found" OFF)
+  string(TOLOWER ${NAME} _lower)
+  set(PARDEM_ENABLE_${NAME} OFF)
+  if(${NAME} STREQUAL "METIS")
+    find_path(METIS_INCLUDE_DIR metis.h)
+    find_library(METIS_LIBRARY metis)
+    if(METIS_INCLUDE_DIR AND METIS_LIBRARY)
+      set(PARDEM_ENABLE_METIS ON)
+      add_library(pardem::metis UNKNOWN IMPORTED)
+      set_target_properties(pardem::metis PROPERTIES IMPORTED_LOCATION ${METIS_LIBRARY}
+                            INTERFACE_INCLUDE_DIRECTORIES ${METIS_INCLUDE_DIR})
+    endif()
+  elseif(${NAME} STREQUAL "PETSc")
+    find_package(PkgConfig QUIET)
+    if(PkgConfig_FOUND)
+      pkg_check_modules(PETSC QUIET IMPORTED_TARGET petsc)
+      if(PETSC_FOUND)
+        set(PARDEM_ENABLE_PETSc ON)
+        add_library(pardem::petsc ALIAS PkgConfig::PETSC)
+      endif()
+    endif()
+  endif()
+  if(PARDEM_REQUIRE_${NAME} AND NOT PARDEM_ENABLE_${NAME})
+    message(FATAL_ERROR "${NAME} required (PARDEM_REQUIRE_${NAME}=ON) but not found")
+  endif()
+  add_feature_info(${NAME} PARDEM_ENABLE_${NAME} "${PURPOSE}")
+endmacro()

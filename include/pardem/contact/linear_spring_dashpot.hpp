@@ -1,0 +1,108 @@
+#pragma once
+// The linear spring-dashpot contact law with a tangential spring and a Coulomb limit
+// (Luding 2008; ../shared/reference/physics.md section 2), as pure functions of explicit state.
+//
+// Choices (docs/physics.md): the normal force is not clipped at zero (the analytic tc and e_n hold
+// exactly), but the Coulomb limit uses max(f_n, 0); the tangential spring is rotated into the new
+// tangent plane with its length kept; the spring grows with the half-step (mid-interval) relative
+// velocity, and dissipative forces use the predicted full-step velocity, so that the scheme is
+// second order (integrate/verlet.hpp). Normal relative velocity uses translation only: the
+// rotational part n . (n x w) is zero in exact arithmetic, and leaving it out keeps the
+// frictionless kernel bitwise equal to the general one at mu = 0.
+#include <algorithm>
+#include <cmath>
+
+#include "pardem/core/types.hpp"
+
+namespace pardem::contact {
+
+struct LawParams {
+  double kn = 0, kt = 0, gamma_n = 0, gamma_t = 0, mu = 0;
+};
+
+// The two particles' velocities at this step, as the law needs them.
+struct PairVelocities {
+  const Vec3& vp_i; const Vec3& vp_j;  // predicted full-step translational velocities
+  const Vec3& wp_i; const Vec3& wp_j;  // predicted full-step angular velocities
+  const Vec3& vh_i; const Vec3& vh_j;  // half-step translational velocities
+  const Vec3& wh_i; const Vec3& wh_j;  // half-step angular velocities
+};
+
+struct ContactForce {
+  Vec3 force;              // on i; j receives -force
+  Vec3 torque_i, torque_j;
+  Vec3 n;                  // unit normal from j to i
+  Vec3 ft;                 // tangential force on i
+  double fn = 0;           // normal force (positive repulsive)
+  double delta = 0;        // overlap
+  bool sliding = false;    // Coulomb limit reached this step
+};
+
+// Force of one touching pair (r = |d| < a_i + a_j, d = x_i - x_j through the periodic image).
+// xi is the pair's tangential spring (oriented i -> j), updated in place.
+// Friction = false: no tangential force, torque or history (mu = 0); every contact counts as
+// sliding. Damping = false: gamma_n = gamma_t = 0 terms dropped.
+template <bool Friction, bool Damping>
+inline void contact_force(const LawParams& p, double dt, const Vec3& d, double r, double a_i,
+                          double a_j, const PairVelocities& u, Vec3& xi, ContactForce& out) {
+  const double inv_r = 1.0 / r;
+  const Vec3 n = d * inv_r;
+  const double delta = (a_i + a_j) - r;
+  const Vec3 dv = u.vp_i - u.vp_j;
+  double fn = p.kn * delta;
+  if constexpr (Damping) fn = fn - p.gamma_n * dv.dot(n);
+  out.n = n;
+  out.delta = delta;
+  out.fn = fn;
+  out.force = fn * n;
+  if constexpr (Friction) {
+    const double li = a_i - 0.5 * delta, lj = a_j - 0.5 * delta;  // shortened lever arms
+    const Vec3 vc_h = (u.vh_i - u.vh_j) + n.cross(li * u.wh_i + lj * u.wh_j);
+    const Vec3 vt_h = vc_h - n * n.dot(vc_h);
+    // Keep the spring in the current tangent plane, with its length.
+    const double xi2 = xi.squaredNorm();
+    if (xi2 > 0.0) {
+      const Vec3 xp = xi - n * n.dot(xi);
+      const double xp2 = xp.squaredNorm();
+      xi = xp2 > 0.0 ? Vec3(xp * std::sqrt(xi2 / xp2)) : Vec3::Zero();
+    }
+    xi = xi + vt_h * dt;
+    Vec3 ft = -p.kt * xi;
+    Vec3 vt_p = Vec3::Zero();
+    if constexpr (Damping) {
+      const Vec3 vc_p = dv + n.cross(li * u.wp_i + lj * u.wp_j);
+      vt_p = vc_p - n * n.dot(vc_p);
+      ft = ft - p.gamma_t * vt_p;
+    }
+    const double limit = p.mu * std::max(fn, 0.0);
+    const double ft2 = ft.squaredNorm();
+    out.sliding = ft2 > limit * limit;
+    if (out.sliding) {
+      ft = ft * (limit / std::sqrt(ft2));
+      // The spring that would give exactly the limited force: -kt xi - gamma_t v_t = f_t.
+      if (!(p.kt > 0.0)) xi = Vec3::Zero();
+      else if constexpr (Damping) xi = -(ft + p.gamma_t * vt_p) / p.kt;
+      else xi = -ft / p.kt;
+    }
+    out.ft = ft;
+    out.force = out.force + ft;
+    const Vec3 nxft = n.cross(ft);
+    out.torque_i = -li * nxft;
+    out.torque_j = -lj * nxft;
+  } else {
+    out.ft = Vec3::Zero();
+    out.sliding = true;
+  }
+}
+
+// Contact duration and restitution of the normal law for a pair of masses (physics.md 1).
+struct PairTiming {
+  double m_red = 0, omega0 = 0, eta = 0, tc = 0, e_n = 0;
+  bool overdamped = false;
+};
+PairTiming normal_timing(const LawParams& p, double m_i, double m_j);
+// The tangential oscillation of two spheres in sticking contact (with rotation):
+// omega_t^2 = kt (1/m_i + 1/m_j + a_i^2/I_i + a_j^2/I_j) = 3.5 kt / m_red for solid spheres.
+PairTiming tangential_timing(const LawParams& p, double m_i, double m_j);
+
+}  // namespace pardem::contact

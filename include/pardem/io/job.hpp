@@ -1,0 +1,108 @@
+#pragma once
+// The job description, as read from a TOML job file (plus --set overrides) and validated.
+// Every key is documented in docs/job-file.md; load_job() rejects unknown keys, wrong types and
+// out-of-range values with messages that name the file, the line and the key.
+#include <array>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace pardem::io {
+
+enum class PhaseKind {
+  Gas,        // create N random non-overlapping spheres at a volume fraction, random velocities,
+              // then run `duration` at constant volume (must be the first phase, if present)
+  Isotropic,  // cosine-in-time isotropic change of the box to a target volume fraction
+  Relax,      // constant box until the kinetic-energy / unbalanced-force criteria hold or `duration`
+  Deform      // element test: diagonal strain path L_a(tau), tau = t/period in [tau_begin, tau_end]
+};
+
+const char* phase_kind_name(PhaseKind k);
+
+struct PhaseSpec {
+  std::string name;                 // unique; used in output and messages
+  PhaseKind kind = PhaseKind::Relax;
+  double duration = 0.0;            // gas, isotropic, relax (maximum); deform: derived
+  double volume_fraction = 0.0;     // gas: insertion fraction; isotropic: target
+  double velocity = 0.0;            // gas: rms speed of the random initial velocities
+  double kinetic_ratio = 0.0;       // relax: stop when E_kin / E_elastic < this (0 = not used)
+  double unbalanced_force = 0.0;    // relax: stop when <|F_p|> / <f_n> < this (0 = not used)
+  std::array<double, 3> direction{0.0, 0.0, 1.0};  // deform: compressive weight per axis (>= 0)
+  double volume_fraction_max = 0.0; // deform: volume fraction at tau = 0.5 (or strain_amplitude)
+  double strain_amplitude = 0.0;    // deform: engineering strain at tau = 0.5 on a weight-1 axis
+  double period = 0.0;              // deform: T of the cosine cycle
+  double tau_begin = 0.0, tau_end = 0.0;  // deform
+  long output_every = 0;            // steps between time-series rows (0 = output.every)
+  int line = 0;                     // line of the [[phase]] header in the job file
+};
+
+struct Job {
+  std::string file;  // path as given
+  std::string text;  // the job file's full text (stored in checkpoints)
+  std::vector<std::string> overrides;  // --set arguments as given
+
+  std::string name;        // [job] name
+  std::string output_dir;  // [job] output, default "run/<name>"
+
+  struct Particles {
+    long count = 0;               // N (ignored when file is given)
+    double radius_mean = 1.0;     // mean of the uniform radius distribution
+    double polydispersity = 1.0;  // w = r_max / r_min >= 1
+    double density = 0.0;
+    std::uint64_t seed = 1;
+    std::string file;             // CSV with explicit particles (and "# box Lx Ly Lz" line)
+  } particles;
+
+  struct Box {
+    std::array<double, 3> aspect{1.0, 1.0, 1.0};  // Lx:Ly:Lz of a generated box
+  } box;
+
+  struct Contact {
+    double kn = 0, kt = 0, gamma_n = 0, gamma_t = 0, mu = 0;
+  } contact;
+
+  struct Damping {
+    double translational = 0.0;  // gamma_bt: f = -gamma_bt v
+    double rotational = 0.0;     // gamma_br: torque = -gamma_br omega
+  } damping;
+
+  struct Time {
+    double dt = 0.0;          // absolute time step, or
+    double dt_over_tc = 0.0;  // dt as a fraction of the smallest pair's contact duration
+  } time;                     // exactly one of the two is non-zero
+
+  struct Neighbors {
+    double skin = 0.0;  // Verlet skin (length)
+  } neighbors;
+
+  struct Decomposition {
+    std::array<int, 3> grid{0, 0, 0};  // ranks per axis; all 0 = automatic
+  } decomposition;
+
+  struct Output {
+    long every = 1000;                 // steps between time-series rows
+    std::vector<double> polar_tau;     // tau values (deform phases) at which to write polar data
+    double progress_seconds = 10.0;    // wall seconds between progress lines (0 = off)
+    bool timeseries = true;
+  } output;
+
+  struct Safety {
+    double max_overlap = 0.6;  // stop if delta / min(a_i, a_j) exceeds this (the paper's
+                               // compression to v = 0.82 reaches about 0.5)
+  } safety;
+
+  std::vector<PhaseSpec> phases;
+
+  // "file:line" of each key that was given (key path: "contact.mu", "phase.load.period"),
+  // "--set" for overrides; used by later checks to name the key.
+  std::map<std::string, std::string> where;
+  std::string locate(const std::string& key) const;  // "jobs/x.toml:12: contact.mu"
+};
+
+// Reads, overrides and validates a job file. `overrides` are "key.path=value" strings whose value
+// is TOML syntax (numbers, strings, arrays, true/false; a bare word is taken as a string).
+// Throws JobError with every problem found, one per line.
+Job load_job(const std::string& path, const std::vector<std::string>& overrides = {});
+
+}  // namespace pardem::io

@@ -1,0 +1,47 @@
+#pragma once
+// The time-series file: one HDF5 dataset per quantity, one row per output step, written by rank 0
+// and flushed after every row (a killed run leaves a readable file). Columns are declared once;
+// tensors are stored as (n, 3, 3), vectors as (n, 3), scalars as (n,). h5py and pandas read it
+// directly (docs/output-files.md). Polar distributions go to groups /polar/<k>.
+#include <hdf5.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace pardem::io {
+
+struct Column {
+  std::string name;
+  int width;           // 1, 3 or 9
+  bool integer;        // int64 instead of double
+  std::string description;
+};
+
+class TimeSeriesWriter {
+ public:
+  // Creates (truncates) the file on rank 0 of the job; other ranks never construct one.
+  TimeSeriesWriter(const std::string& path, std::vector<Column> columns);
+  ~TimeSeriesWriter();
+  TimeSeriesWriter(const TimeSeriesWriter&) = delete;
+  TimeSeriesWriter& operator=(const TimeSeriesWriter&) = delete;
+
+  // values: the columns' numbers concatenated in declaration order (integers as doubles).
+  void append(const std::vector<double>& values);
+  void write_attribute(const std::string& name, const std::string& value);
+  void write_attribute(const std::string& name, double value);
+  // A group /polar/<index> with attributes and equal-length 1-D datasets.
+  void write_polar(int index, const std::vector<std::pair<std::string, double>>& attributes,
+                   const std::vector<std::pair<std::string, std::vector<double>>>& datasets);
+  const std::string& path() const { return path_; }
+  std::int64_t rows() const { return rows_; }
+
+ private:
+  std::string path_;
+  std::vector<Column> columns_;
+  hid_t file_ = -1;
+  std::vector<hid_t> dsets_;
+  std::int64_t rows_ = 0;
+};
+
+}  // namespace pardem::io

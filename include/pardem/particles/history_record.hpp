@@ -1,0 +1,35 @@
+#pragma once
+// A contact's history outside the pair list: keyed by the canonical pair of global ids (a < b),
+// with the tangential spring oriented from a to b. This is what migrates with particles, what a
+// rebuilt pair list looks up, and what checkpoints store (sorted, so independent of rank count).
+#include <algorithm>
+#include <cstdint>
+#include <vector>
+
+#include "pardem/core/types.hpp"
+
+namespace pardem {
+
+enum ContactState : std::uint8_t { kTouching = 1u, kSliding = 2u };
+
+struct HistoryRecord {
+  GlobalId a = 0, b = 0;  // a < b
+  Vec3 xi = Vec3::Zero();
+  std::uint8_t state = 0;
+};
+
+inline bool history_less(const HistoryRecord& x, const HistoryRecord& y) {
+  return x.a != y.a ? x.a < y.a : x.b < y.b;
+}
+
+// Sorts by (a, b) and drops duplicates (copies of one pair held by two ranks are identical).
+inline void sort_unique(std::vector<HistoryRecord>& r) {
+  std::sort(r.begin(), r.end(), history_less);
+  r.erase(std::unique(r.begin(), r.end(),
+                      [](const HistoryRecord& x, const HistoryRecord& y) {
+                        return x.a == y.a && x.b == y.b;
+                      }),
+          r.end());
+}
+
+}  // namespace pardem

@@ -1,0 +1,134 @@
+#pragma once
+// A simulation: the state of every rank (particles, box, pair list) and the step loop, driven
+// through the phases of a job. Nothing else depends on this module.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "pardem/analysis/global_quantities.hpp"
+#include "pardem/box/box.hpp"
+#include "pardem/box/strain_path.hpp"
+#include "pardem/core/timer.hpp"
+#include "pardem/decomposition/decomposition.hpp"
+#include "pardem/forces/forces.hpp"
+#include "pardem/halo/halo.hpp"
+#include "pardem/io/job.hpp"
+#include "pardem/io/timeseries.hpp"
+#include "pardem/neighbors/pair_list.hpp"
+#include "pardem/parallel/comm.hpp"
+
+namespace pardem {
+
+// What the job implies before anything runs: the derived physics and the phases' boxes.
+struct PhasePlan {
+  io::PhaseSpec spec;
+  Vec3 box_begin, box_end, box_min;
+  std::int64_t steps = 0;
+  CosineCycle cycle;  // deform phases
+};
+
+struct Derived {
+  double r_min = 0, r_mean = 0, r_max = 0;
+  contact::PairTiming smallest, mean, largest;  // normal law, pairs (r, r)
+  contact::PairTiming tangential_smallest;
+  double tc_min = 0, dt = 0, dt_bound = 0;
+  double m_min = 0;
+  KernelChoice kernel;
+};
+
+// The state of one particle, gathered for comparisons between runs (by global id).
+struct ParticleState {
+  GlobalId id;
+  FixedPos pos;
+  Vec3 v, w, f, t;
+};
+
+struct RunOptions {
+  std::string output_dir;        // empty: the job's
+  bool write_files = true;       // false: no time series (tests)
+  bool quiet = false;            // no progress or start-up report
+  bool force_general_kernel = false;
+};
+
+class Simulation {
+ public:
+  // Validates the job's physics (throws JobError naming the key) and creates the initial state.
+  Simulation(const Comm& comm, io::Job job, RunOptions options = {});
+  ~Simulation();
+
+  const Derived& derived() const { return derived_; }
+  const std::vector<PhasePlan>& plan() const { return plan_; }
+  std::vector<std::string> describe() const;  // the start-up report / --check output
+
+  void run();  // every phase, with output
+
+  // Lower-level control, used by the phases and by tests.
+  void step(const Vec3& next_box, bool record);  // one time step; the box changes affinely
+  void evaluate_forces(bool record);             // forces of the current state (no time step)
+  GlobalQuantities measure() const;              // from the last recorded evaluation
+  PolarDistribution measure_polar() const;
+  std::vector<ParticleState> gather_state() const;  // all particles, sorted by id, every rank
+
+  const Box& box() const { return box_; }
+  const ParticleStore& store() const { return store_; }
+  ParticleStore& store() { return store_; }
+  const PairList& pairs() const { return list_; }
+  const Comm& comm() const { return comm_; }
+  const io::Job& job() const { return job_; }
+  double time() const { return time_; }
+  std::int64_t step_count() const { return step_; }
+  std::int64_t rebuilds() const { return rebuilds_; }
+  const Timers& timers() const { return timers_; }
+  void set_strain_reference(const Vec3& L) { strain_reference_ = L; }
+
+ private:
+  void create_initial_state();
+  void check_physics();
+  void plan_phases();
+  void rebuild(bool new_keys);
+  void run_phase(size_t index);
+  void write_row(size_t phase, double tau, const Vec3& rate, const GlobalQuantities& g);
+  void write_polar(size_t phase, double tau, const PolarDistribution& p);
+  [[noreturn]] void stop_numerical(bool mine, const std::string& message);
+  AnalysisContext analysis_context() const;
+  std::vector<io::Column> columns() const;
+  void progress(size_t phase, std::int64_t k, std::int64_t steps, double tau, bool force);
+  void final_report();
+
+  const Comm& comm_;
+  io::Job job_;
+  RunOptions opt_;
+  Derived derived_;
+  std::vector<PhasePlan> plan_;
+  contact::LawParams law_;
+  BackgroundDamping damping_;
+
+  std::int64_t total_particles_ = 0;
+  double initial_volume_fraction_ = 0.0;
+  Box box_, box_ref_;
+  Vec3 strain_reference_;
+  Vec3 strain_rate_ = Vec3::Zero();
+  double time_ = 0.0;
+  std::int64_t step_ = 0;
+  std::int64_t rebuilds_ = 0;
+
+  std::unique_ptr<Decomposition> dec_;
+  std::unique_ptr<Halo> halo_;
+  ParticleStore store_;
+  PairList list_;
+  CellGrid cells_;
+  std::vector<HistoryRecord> records_;
+  std::vector<ContactSample> samples_;
+  ForceReport force_report_;
+  bool non_finite_ = false;
+
+  std::unique_ptr<io::TimeSeriesWriter> series_;
+  int polar_index_ = 0;
+  double max_inertial_ = 0.0;
+  Timers timers_;
+  double wall_start_ = 0, wall_last_progress_ = 0;
+  std::int64_t progress_step_ = 0;
+  std::int64_t total_steps_planned_ = 0, steps_done_ = 0;
+};
+
+}  // namespace pardem

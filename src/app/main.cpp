@@ -1,0 +1,104 @@
+// pardem-mpi JOB [--output DIR] [--set key.path=value ...] [--check]
+#include <mpi.h>
+
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "pardem/core/error.hpp"
+#include "pardem/core/log.hpp"
+#include "pardem/io/job.hpp"
+#include "pardem/run/simulation.hpp"
+
+namespace {
+
+const char* kUsage =
+    "usage: pardem-mpi JOB [--output DIR] [--set key.path=value ...] [--check]\n"
+    "\n"
+    "Runs the DEM job described by the TOML file JOB on the ranks of mpirun, e.g.\n"
+    "  mpirun -np 2 pardem-mpi jobs/uniaxial.toml\n"
+    "\n"
+    "options:\n"
+    "  --output DIR         write the outputs to DIR instead of the job's [job] output\n"
+    "  --set key.path=value override a job key, value in TOML syntax (repeatable), e.g.\n"
+    "                       --set contact.mu=0.01 --set phase.load.period=2000\n"
+    "                       --set job.name=test --set output.polar_tau=[0,0.5]\n"
+    "  --check              validate the job, print the derived quantities (N, box, tc, e_n,\n"
+    "                       dt, steps per phase, decomposition for this rank count) and exit\n"
+    "  --help               this text;  --version  the version\n"
+    "\n"
+    "exit status: 0 done, 1 runtime error, 2 bad job file or command line (nothing written),\n"
+    "3 numerical blow-up (diagnosis printed), 4 unreadable particle/checkpoint file.\n"
+    "Job keys: docs/job-file.md. Output files: docs/output-files.md.\n";
+
+struct Args {
+  std::string job, output;
+  std::vector<std::string> sets;
+  bool check = false, help = false, version = false;
+};
+
+Args parse(int argc, char** argv) {
+  Args a;
+  for (int i = 1; i < argc; ++i) {
+    const std::string s = argv[i];
+    auto value = [&](const char* opt) -> std::string {
+      if (i + 1 >= argc) throw pardem::JobError(std::string("command line: ") + opt + " needs a value");
+      return argv[++i];
+    };
+    if (s == "--help" || s == "-h") a.help = true;
+    else if (s == "--version") a.version = true;
+    else if (s == "--check") a.check = true;
+    else if (s == "--output") a.output = value("--output");
+    else if (s == "--set") a.sets.push_back(value("--set"));
+    else if (s.rfind("--set=", 0) == 0) a.sets.push_back(s.substr(6));
+    else if (s.rfind("--output=", 0) == 0) a.output = s.substr(9);
+    else if (s.rfind("-", 0) == 0) throw pardem::JobError("command line: unknown option '" + s + "' (see --help)");
+    else if (a.job.empty()) a.job = s;
+    else throw pardem::JobError("command line: more than one job file ('" + a.job + "', '" + s + "')");
+  }
+  if (!a.help && !a.version && a.job.empty()) throw pardem::JobError("command line: no job file given (see --help)");
+  return a;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  MPI_Init(&argc, &argv);
+  int rank = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  pardem::log_set_rank(rank);
+  int status = pardem::kExitOk;
+  try {
+    const Args args = parse(argc, argv);
+    if (args.help || args.version) {
+      if (rank == 0) std::fputs(args.help ? kUsage : "pardem-mpi " PARDEM_VERSION "\n", stdout);
+    } else {
+      pardem::Comm comm(MPI_COMM_WORLD);
+      pardem::io::Job job = pardem::io::load_job(args.job, args.sets);
+      pardem::RunOptions opt;
+      opt.output_dir = args.output;
+      pardem::Simulation sim(comm, std::move(job), opt);
+      if (args.check) {
+        for (const auto& line : sim.describe()) pardem::log_info(line);
+        pardem::log_info("job is valid (--check: nothing run, nothing written)");
+      } else {
+        sim.run();
+      }
+    }
+  } catch (const pardem::Error& e) {
+    // Job, numerical and file errors are raised identically on every rank: rank 0 reports.
+    status = e.status();
+    if (rank == 0 || status == pardem::kExitRuntime) {
+      std::fprintf(stderr, "pardem-mpi: error: %s\n", e.what());
+      std::fflush(stderr);
+    }
+    if (status == pardem::kExitRuntime) MPI_Abort(MPI_COMM_WORLD, status);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "pardem-mpi: internal error on rank %d: %s\n", rank, e.what());
+    std::fflush(stderr);
+    MPI_Abort(MPI_COMM_WORLD, pardem::kExitRuntime);
+  }
+  MPI_Finalize();
+  return status;
+}

@@ -1,0 +1,524 @@
+// load_job(): parse, apply --set overrides, then check every key against the schema
+// (job_schema.cpp) and the rules that involve several keys. All problems are collected first so
+// that one run reports everything wrong with a job file.
+#include "pardem/io/job.hpp"
+
+#include <algorithm>
+#include <climits>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <tuple>
+
+#include "job_schema.hpp"
+#include "pardem/core/error.hpp"
+
+namespace pardem::io {
+
+const char* phase_kind_name(PhaseKind k) {
+  switch (k) {
+    case PhaseKind::Gas: return "gas";
+    case PhaseKind::Isotropic: return "isotropic";
+    case PhaseKind::Relax: return "relax";
+    case PhaseKind::Deform: return "deform";
+  }
+  return "?";
+}
+
+std::string Job::locate(const std::string& key) const {
+  const auto it = where.find(key);
+  return (it != where.end() ? it->second : file) + ": " + key;
+}
+
+namespace {
+
+using namespace schema;
+
+// Where a problem is: its message prefix, and a position to sort the report by.
+struct Loc {
+  std::string prefix;  // "file:line:column: ", "file:line: ", "file: " or "--set arg: "
+  int line = 0, column = 0;
+};
+
+// Collects problems, and knows where each node came from and which keys were given.
+class Context {
+ public:
+  Context(std::string file, const std::vector<std::string>& overrides)
+      : file_(std::move(file)), overrides_(overrides) {}
+
+  Loc file_loc() const { return {file_ + ": "}; }
+  // After the file's problems, in the order of the arguments.
+  Loc set_loc(const std::string& arg) const {
+    const auto k = std::find(overrides_.begin(), overrides_.end(), arg) - overrides_.begin();
+    return {"--set " + arg + ": ", INT_MAX, static_cast<int>(k)};
+  }
+
+  // `owner` is the key's value when `n` is one of its array elements.
+  Loc at(const toml::node& n, const toml::node* owner = nullptr) const {
+    const auto o = origin_.find(owner ? owner : &n);
+    if (o != origin_.end()) return set_loc(o->second);
+    const int line = static_cast<int>(n.source().begin.line);
+    const int column = static_cast<int>(n.source().begin.column);
+    if (line == 0) return file_loc();
+    const std::string l = file_ + ":" + std::to_string(line);
+    if (n.is_table()) return {l + ": ", line};  // a table is named by its header line
+    return {l + ":" + std::to_string(column) + ": ", line, column};
+  }
+  Loc at_key(const toml::key& k, const toml::node& value) const {
+    if (origin_.count(&value) || k.source().begin.line == 0) return at(value);
+    const int line = static_cast<int>(k.source().begin.line);
+    const int column = static_cast<int>(k.source().begin.column);
+    return {file_ + ":" + std::to_string(line) + ":" + std::to_string(column) + ": ", line, column};
+  }
+  // The given key or table at `path`, else the nearest given table around it, else the file.
+  Loc locate(std::string path) const {
+    for (;;) {
+      if (const toml::node* n = given(path)) return at(*n);
+      const auto dot = path.rfind('.');
+      if (dot == std::string::npos) return file_loc();
+      path.resize(dot);
+    }
+  }
+
+  void report(const Loc& loc, const std::string& path, const std::string& what) {
+    issues_.push_back({loc, loc.prefix + (path.empty() ? "" : path + ": ") + what});
+  }
+  void set_given(const std::string& path, const toml::node& n) { given_[path] = &n; }
+  const toml::node* given(const std::string& path) const {
+    const auto it = given_.find(path);
+    return it == given_.end() ? nullptr : it->second;
+  }
+  void set_bad(const std::string& path) { bad_.push_back(path); }
+  bool valid(const std::string& path) const {
+    return std::find(bad_.begin(), bad_.end(), path) == bad_.end();
+  }
+  void set_origin(const toml::node* n, const std::string& arg) { origin_[n] = arg; }
+  void forget_origin(const toml::node* n) { origin_.erase(n); }
+
+  void fill_where(Job& job) const {
+    for (const auto& [path, n] : given_) {
+      const auto line = n->source().begin.line;
+      job.where[path] = origin_.count(n) ? "--set"
+                        : line > 0       ? file_ + ":" + std::to_string(line)
+                                         : file_;
+    }
+  }
+  void throw_if_any() {
+    if (issues_.empty()) return;
+    std::stable_sort(issues_.begin(), issues_.end(), [](const Issue& a, const Issue& b) {
+      return std::tie(a.loc.line, a.loc.column) < std::tie(b.loc.line, b.loc.column);
+    });
+    std::string all;
+    for (const Issue& i : issues_) all += (all.empty() ? "" : "\n") + i.text;
+    throw JobError(all);
+  }
+
+ private:
+  struct Issue {
+    Loc loc;
+    std::string text;
+  };
+  std::string file_;
+  const std::vector<std::string>& overrides_;
+  std::vector<Issue> issues_;
+  std::map<std::string, const toml::node*> given_;  // key path -> node, as given
+  std::vector<std::string> bad_;                    // key paths whose value was rejected
+  std::map<const toml::node*, std::string> origin_; // node -> the --set argument that made it
+};
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1])});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string join(const std::vector<std::string>& v, const char* sep) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : sep) + x;
+  return s;
+}
+
+bool contains(const std::vector<std::string>& v, const std::string& x) {
+  return std::find(v.begin(), v.end(), x) != v.end();
+}
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> parts(1);
+  for (char ch : s) {
+    if (ch == sep) {
+      parts.emplace_back();
+    } else {
+      parts.back().push_back(ch);
+    }
+  }
+  return parts;
+}
+
+std::vector<std::string> table_names() {
+  std::vector<std::string> v = section_names();
+  v.emplace_back("phase");
+  return v;
+}
+
+// "unknown key (did you mean 'count'?)", or the known names when none is close.
+std::string unknown(const char* what, const std::string& word,
+                    const std::vector<std::string>& known, const char* known_what = "keys") {
+  const std::string* best = nullptr;
+  std::size_t best_distance = 3;
+  for (const auto& k : known) {
+    if (const auto d = edit_distance(word, k); d < best_distance) best = &k, best_distance = d;
+  }
+  const std::string head = std::string("unknown ") + what;
+  if (best) return head + " (did you mean '" + *best + "'?)";
+  return head + " (known " + known_what + ": " + join(known, ", ") + ")";
+}
+
+template <class T>
+std::vector<std::string> names_of(const std::vector<const KeySpec<T>*>& specs) {
+  std::vector<std::string> names;
+  for (const auto* s : specs) {
+    if (std::find(names.begin(), names.end(), s->key) == names.end()) names.emplace_back(s->key);
+  }
+  return names;
+}
+
+std::vector<const KeySpec<Job>*> section_specs(const std::string& section) {
+  std::vector<const KeySpec<Job>*> v;
+  for (const auto& s : job_keys()) {
+    if (section == s.table) v.push_back(&s);
+  }
+  return v;
+}
+
+// The phase rows whose kind mask `pick` accepts.
+template <class Pick>
+std::vector<const KeySpec<PhaseSpec>*> phase_specs(Pick pick) {
+  std::vector<const KeySpec<PhaseSpec>*> v;
+  for (const auto& s : phase_keys()) {
+    if (pick(s.kinds)) v.push_back(&s);
+  }
+  return v;
+}
+
+Value default_value(const char* text, Type type) {
+  Value v;
+  Problem p;
+  const auto doc = parse_value(text);
+  if (!doc || !convert(type, kAny, Extra::None, *doc->get("v"), v, p)) {
+    throw std::logic_error(std::string("job schema: bad default ") + text);
+  }
+  return v;
+}
+
+// Reads the keys that `specs` describe from `table` (nullptr if the table is absent).
+template <class T>
+void read_keys(Context& c, const std::string& prefix, const toml::table* table,
+               const std::vector<const KeySpec<T>*>& specs, T& target) {
+  for (const auto* s : specs) {
+    const std::string path = prefix + "." + s->key;
+    const toml::node* n = table ? table->get(s->key) : nullptr;
+    if (!n) {
+      if (s->need == Need::Required) c.report(c.locate(prefix), path, "required key is missing");
+      if (s->def) s->set(target, default_value(s->def, s->type));
+      continue;
+    }
+    c.set_given(path, *n);
+    Value v;
+    Problem p;
+    if (convert(s->type, s->range, s->extra, *n, v, p)) {
+      s->set(target, v);
+    } else {
+      c.report(c.at(*p.bad, n), path + p.suffix, p.what);
+      c.set_bad(path);
+    }
+  }
+}
+
+// Reports each key of `t` not in `known`: with `elsewhere_why` if it is in `elsewhere` (a key of
+// another phase kind), else as unknown.
+void check_keys(Context& c, const std::string& prefix, const toml::table& t,
+                const std::vector<std::string>& known,
+                const std::vector<std::string>& elsewhere = {},
+                const std::string& elsewhere_why = "") {
+  for (const auto& [k, v] : t) {
+    const std::string key(k.str());
+    if (contains(known, key)) continue;
+    c.report(c.at_key(k, v), prefix + "." + key,
+             contains(elsewhere, key) ? elsewhere_why : unknown("key", key, known));
+  }
+}
+
+void read_sections(Context& c, const toml::table& root, Job& job) {
+  const std::vector<std::string> tables = table_names();
+  for (const auto& [k, n] : root) {
+    const std::string key(k.str());
+    if (!contains(tables, key)) {
+      c.report(c.at_key(k, n), key,
+               unknown(n.is_table() ? "table" : "key", key, tables, "tables"));
+    }
+  }
+  for (const auto& section : section_names()) {
+    const toml::node* n = root.get(section);
+    const toml::table* t = n ? n->as_table() : nullptr;
+    if (n && !t) {
+      c.report(c.at(*n), section, std::string("expected a table, got ") + type_name(*n));
+      continue;
+    }
+    const auto specs = section_specs(section);
+    if (t) {
+      c.set_given(section, *t);
+      check_keys(c, section, *t, names_of(specs));
+    }
+    read_keys(c, section, t, specs, job);
+  }
+}
+
+// Reports a problem unless exactly one of `table`.a and `table`.b is given.
+void exactly_one(Context& c, const std::string& table, const std::string& a, const std::string& b) {
+  const bool has_a = c.given(table + "." + a), has_b = c.given(table + "." + b);
+  if (has_a != has_b) return;
+  c.report(has_a ? c.locate(table + "." + b) : c.locate(table), table,
+           "exactly one of '" + a + "' and '" + b + "' is required" + (has_a ? ", got both" : ""));
+}
+
+// Key path of a phase: "phase.<name>" when it has a valid name, else "phase[<index>]".
+std::string phase_label(const toml::table& t, std::size_t index) {
+  const auto name = t["name"].value<std::string>();
+  return name && is_identifier(*name) ? "phase." + *name : "phase[" + std::to_string(index) + "]";
+}
+
+// The phase as messages name it: "phase 'load'", or "phase[3]".
+std::string phase_title(const std::string& label) {
+  const std::string named = "phase.";
+  return label.compare(0, named.size(), named) == 0 ? "phase '" + label.substr(named.size()) + "'"
+                                                     : label;
+}
+
+void check_deform(Context& c, const std::string& label, PhaseSpec& p) {
+  exactly_one(c, label, "volume_fraction_max", "strain_amplitude");
+  const std::string end = label + ".tau_end";
+  if (c.given(end) && c.valid(end) && c.valid(label + ".tau_begin") && p.tau_end <= p.tau_begin) {
+    c.report(c.locate(end), end,
+             "must be > tau_begin = " + number_text(p.tau_begin) + ", got " +
+                 number_text(p.tau_end));
+  }
+  p.duration = (p.tau_end - p.tau_begin) * p.period;
+}
+
+PhaseSpec read_phase(Context& c, const toml::table& t, const std::string& label) {
+  PhaseSpec p;
+  p.line = static_cast<int>(t.source().begin.line);
+  c.set_given(label, t);
+  const auto any_kind = names_of(phase_specs([](unsigned) { return true; }));
+  const auto kind = kind_from_name(t["kind"].value_or(std::string()));
+  if (!kind) {
+    // The kind itself is reported by read_keys; without it only the common keys can be read.
+    check_keys(c, label, t, any_kind);
+    read_keys(c, label, &t, phase_specs([](unsigned m) { return m == kAllKinds; }), p);
+    return p;
+  }
+  const auto specs = phase_specs([&](unsigned m) { return (m & kind_bit(*kind)) != 0; });
+  const auto takes = names_of(specs);
+  check_keys(c, label, t, takes, any_kind,
+             phase_title(label) + " is of kind '" + phase_kind_name(*kind) + "', which takes: " +
+                 join(takes, ", "));
+  read_keys(c, label, &t, specs, p);
+  if (*kind == PhaseKind::Deform) check_deform(c, label, p);
+  return p;
+}
+
+void read_phases(Context& c, const toml::table& root, Job& job) {
+  const toml::node* n = root.get("phase");
+  const toml::array* a = n ? n->as_array() : nullptr;
+  if (!n || (a && a->empty())) {
+    c.report(n ? c.at(*n) : c.file_loc(), "phase", "at least one [[phase]] table is required");
+    return;
+  }
+  if (!a || !a->is_array_of_tables()) {
+    c.report(c.at(*n), "phase",
+             std::string("expected an array of tables ([[phase]]), got ") + type_name(*n));
+    return;
+  }
+  std::map<std::string, int> first_line;
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    const toml::table& t = *a->get(i)->as_table();
+    const std::string label = phase_label(t, i);
+    const PhaseSpec& p = job.phases.emplace_back(read_phase(c, t, label));
+    if (!p.name.empty() && !first_line.emplace(p.name, p.line).second) {
+      c.report(c.locate(label + ".name"), label + ".name",
+               "duplicate phase name '" + p.name + "' (first at line " +
+                   std::to_string(first_line[p.name]) + ")");
+    }
+    if (i > 0 && p.kind == PhaseKind::Gas) {
+      c.report(c.locate(label + ".kind"), label + ".kind",
+               "a 'gas' phase must be the first phase (it creates the particles)");
+    }
+  }
+}
+
+// The particles come either from a gas phase (count, radius_mean, polydispersity) or from a file.
+void check_particles(Context& c, Job& job) {
+  const auto gas = std::find_if(job.phases.begin(), job.phases.end(),
+                                [](const PhaseSpec& p) { return p.kind == PhaseKind::Gas; });
+  const bool has_gas = gas != job.phases.end();
+  if (!c.given("particles.file")) {
+    if (has_gas && !c.given("particles.count")) {
+      c.report(c.locate("particles"), "particles.count",
+               "required key is missing (or give 'file')");
+    }
+    if (!has_gas && !job.phases.empty()) {
+      c.report(c.locate("particles"), "particles.file",
+               "required key is missing (there is no 'gas' phase to create the particles)");
+    }
+    return;
+  }
+  for (const std::string key : {"count", "radius_mean", "polydispersity"}) {
+    const std::string path = "particles." + key;
+    if (c.given(path)) c.report(c.locate(path), path, "'" + key + "' and 'file' are exclusive");
+  }
+  if (has_gas) {
+    c.report(c.locate("particles.file"), "particles.file",
+             "cannot be combined with the 'gas' phase '" + gas->name + "' (line " +
+                 std::to_string(gas->line) + "), which creates the particles");
+  }
+  std::filesystem::path f(job.particles.file);
+  if (f.is_relative()) f = std::filesystem::path(job.file).parent_path() / f;
+  job.particles.file = f.lexically_normal().string();
+}
+
+// Rules between keys, and the defaults that depend on other keys.
+void check_combinations(Context& c, Job& job) {
+  check_particles(c, job);
+  exactly_one(c, "time", "dt", "dt_over_tc");
+  if (job.contact.mu > 0 && !(job.contact.kt > 0) && c.valid("contact.kt")) {
+    c.report(c.locate("contact.kt"), "contact.kt",
+             "must be > 0 when contact.mu > 0 (friction needs a tangential spring), got " +
+                 number_text(job.contact.kt));
+  }
+  const double r = job.particles.radius_mean;
+  if (!c.given("neighbors.skin")) {
+    job.neighbors.skin = 0.1 * r;
+  } else if (c.valid("neighbors.skin") && c.valid("particles.radius_mean") &&
+             job.neighbors.skin > 2 * r) {
+    c.report(c.locate("neighbors.skin"), "neighbors.skin",
+             "must be <= 2 * particles.radius_mean = " + number_text(2 * r) + ", got " +
+                 number_text(job.neighbors.skin));
+  }
+  if (!c.given("job.output")) job.output_dir = "run/" + job.name;
+}
+
+// The [[phase]] tables by name.
+std::vector<std::pair<std::string, toml::table*>> phases_by_name(toml::table& root) {
+  std::vector<std::pair<std::string, toml::table*>> v;
+  if (toml::array* a = root["phase"].as_array()) {
+    for (auto& e : *a) {
+      if (toml::table* t = e.as_table()) v.emplace_back((*t)["name"].value_or(std::string()), t);
+    }
+  }
+  return v;
+}
+
+// The table that an override path ("contact.kn", "phase.load.period") sets a key in, created if
+// it is a section missing from the file; nullptr (after reporting why) if there is none.
+toml::table* override_table(Context& c, toml::table& root, const std::string& path,
+                            const std::vector<std::string>& parts, const Loc& loc) {
+  if (parts[0] == "phase") {
+    if (parts.size() < 3) {
+      c.report(loc, path, "expected phase.<name>.<key>");
+      return nullptr;
+    }
+    const std::string name = path.substr(6, path.size() - 7 - parts.back().size());
+    std::vector<std::string> names;
+    for (const auto& [n, t] : phases_by_name(root)) {
+      if (n == name) return t;
+      names.push_back(n);
+    }
+    c.report(loc, "phase." + name,
+             "no phase named '" + name + "' (phases: " + join(names, ", ") + ")");
+    return nullptr;
+  }
+  if (parts.size() != 2) {
+    c.report(loc, path, "expected section.key or phase.<name>.<key>");
+    return nullptr;
+  }
+  if (!contains(section_names(), parts[0])) {
+    c.report(loc, parts[0], unknown("table", parts[0], table_names(), "tables"));
+    return nullptr;
+  }
+  if (!root.contains(parts[0])) root.insert(parts[0], toml::table{});
+  return root[parts[0]].as_table();  // nullptr: not a table, reported when reading the section
+}
+
+void apply_override(Context& c, toml::table& root, const std::string& arg) {
+  const Loc loc = c.set_loc(arg);
+  const auto eq = arg.find('=');
+  const std::string path = arg.substr(0, eq);
+  const auto parts = split(path, '.');
+  if (eq == std::string::npos ||
+      std::any_of(parts.begin(), parts.end(), [](const std::string& p) { return p.empty(); })) {
+    c.report(loc, "", "malformed override, expected key.path=value");
+    return;
+  }
+  toml::table* table = override_table(c, root, path, parts, loc);
+  if (!table) return;
+  const std::string& key = parts.back();
+  const std::string text = arg.substr(eq + 1);
+  if (const toml::node* old = table->get(key)) c.forget_origin(old);
+  if (const auto doc = parse_value(text)) {
+    table->insert_or_assign(key, *doc->get("v"));
+  } else {
+    table->insert_or_assign(key, text);  // not TOML: a bare word is a string
+  }
+  c.set_origin(table->get(key), arg);
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::error_code ec;
+  if (!in || std::filesystem::is_directory(path, ec)) {
+    throw JobError(path + ": cannot open job file");
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+toml::table parse_text(const std::string& text, const std::string& path) {
+  try {
+    return toml::parse(std::string_view(text), std::string_view(path));
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    throw JobError(path + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) +
+                   ": TOML syntax error: " + std::string(e.description()));
+  }
+}
+
+}  // namespace
+
+Job load_job(const std::string& path, const std::vector<std::string>& overrides) {
+  Job job;
+  job.file = path;
+  job.overrides = overrides;
+  job.text = read_text(path);
+  toml::table root = parse_text(job.text, path);
+  Context c(path, overrides);
+  for (const auto& arg : overrides) apply_override(c, root, arg);
+  read_sections(c, root, job);
+  read_phases(c, root, job);
+  check_combinations(c, job);
+  c.fill_where(job);
+  c.throw_if_any();
+  return job;
+}
+
+}  // namespace pardem::io

@@ -1,0 +1,304 @@
+#include "job_schema.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <climits>
+#include <cstdio>
+
+namespace pardem::io::schema {
+namespace {
+
+constexpr Range kPositive = R('(', 0, kInf, ')');
+constexpr Range kNonNegative = R('[', 0, kInf, ')');
+constexpr unsigned kGas = kind_bit(PhaseKind::Gas);
+constexpr unsigned kIsotropic = kind_bit(PhaseKind::Isotropic);
+constexpr unsigned kRelax = kind_bit(PhaseKind::Relax);
+constexpr unsigned kDeform = kind_bit(PhaseKind::Deform);
+
+template <class T, std::size_t N>
+void copy_list(std::array<T, N>& to, const Value& v) {
+  std::copy(v.list.begin(), v.list.end(), to.begin());
+}
+
+bool in_range(const Range& r, double x) {
+  return (r.lo_open ? x > r.lo : x >= r.lo) && (r.hi_open ? x < r.hi : x <= r.hi);
+}
+
+std::string range_text(const Range& r, Type type) {
+  const std::string lo = number_text(r.lo, type), hi = number_text(r.hi, type);
+  if (r.hi == kInf) return std::string(r.lo_open ? "> " : ">= ") + lo;
+  if (r.lo == -kInf) return std::string(r.hi_open ? "< " : "<= ") + hi;
+  return std::string("in ") + (r.lo_open ? "(" : "[") + lo + ", " + hi + (r.hi_open ? ")" : "]");
+}
+
+const char* expected_text(Type type) {
+  switch (type) {
+    case Type::Int: return "an integer";
+    case Type::Float: return "a number";
+    case Type::Bool: return "a boolean";
+    case Type::String: return "a string";
+    case Type::Int3: return "an array of 3 integers";
+    case Type::Float3: return "an array of 3 numbers";
+    case Type::FloatList: return "an array of numbers";
+  }
+  return "?";
+}
+
+std::string list_text(const std::vector<double>& list, Type type) {
+  std::string s = "[";
+  for (std::size_t k = 0; k < list.size(); ++k) s += (k ? ", " : "") + number_text(list[k], type);
+  return s + "]";
+}
+
+// One number: `type` is Int or Float (the element type for arrays).
+bool read_number(Type type, const Range& range, const toml::node& n, Value& out,
+                 std::string& what) {
+  if (auto i = n.value_exact<std::int64_t>()) {
+    out.i = *i;
+    out.x = static_cast<double>(*i);
+  } else if (auto x = n.value_exact<double>(); x && type == Type::Float) {
+    out.x = *x;
+  } else {
+    what = std::string("expected ") + expected_text(type) + ", got " + type_name(n);
+    return false;
+  }
+  if (in_range(range, out.x)) return true;
+  what = "must be " + range_text(range, type) + ", got " + number_text(out.x, type);
+  return false;
+}
+
+std::string check_extra(Extra extra, Value& v, Type type) {
+  switch (extra) {
+    case Extra::None: return "";
+    case Extra::Identifier:
+      return is_identifier(v.s) ? "" : "must match [A-Za-z0-9._-]+, got '" + v.s + "'";
+    case Extra::Kind:
+      if (auto k = kind_from_name(v.s)) {
+        v.i = static_cast<std::int64_t>(*k);
+        return "";
+      }
+      return "must be one of gas, isotropic, relax, deform, got '" + v.s + "'";
+    case Extra::NotAllZero:
+      return std::any_of(v.list.begin(), v.list.end(), [](double x) { return x != 0; })
+                 ? ""
+                 : "must not be all zero";
+    case Extra::GridRule: {
+      const auto zeros = std::count(v.list.begin(), v.list.end(), 0.0);
+      if (zeros == 0 || zeros == static_cast<long>(v.list.size())) return "";
+      return "must be all 0 (automatic) or all >= 1, got " + list_text(v.list, type);
+    }
+  }
+  return "";
+}
+
+}  // namespace
+
+const std::vector<KeySpec<Job>>& job_keys() {
+  using V = const Value&;
+  static const std::vector<KeySpec<Job>> keys = {
+      {"job", "name", Type::String, kAny, Need::Required, nullptr,
+       [](Job& j, V v) { j.name = v.s; }, 0, Extra::Identifier},
+      // default "run/<name>", set in job.cpp
+      {"job", "output", Type::String, kAny, Need::Optional, nullptr,
+       [](Job& j, V v) { j.output_dir = v.s; }},
+      // required unless particles.file, checked in job.cpp
+      {"particles", "count", Type::Int, R('[', 2, kInf, ')'), Need::Optional, nullptr,
+       [](Job& j, V v) { j.particles.count = v.i; }},
+      {"particles", "radius_mean", Type::Float, kPositive, Need::Optional, "1.0",
+       [](Job& j, V v) { j.particles.radius_mean = v.x; }},
+      {"particles", "polydispersity", Type::Float, R('[', 1, 10, ']'), Need::Optional, "1.0",
+       [](Job& j, V v) { j.particles.polydispersity = v.x; }},
+      {"particles", "density", Type::Float, kPositive, Need::Required, nullptr,
+       [](Job& j, V v) { j.particles.density = v.x; }},
+      {"particles", "seed", Type::Int, kNonNegative, Need::Optional, "1",
+       [](Job& j, V v) { j.particles.seed = static_cast<std::uint64_t>(v.i); }},
+      // resolved against the job file's directory in job.cpp
+      {"particles", "file", Type::String, kAny, Need::Optional, nullptr,
+       [](Job& j, V v) { j.particles.file = v.s; }},
+      {"box", "aspect", Type::Float3, kPositive, Need::Optional, "[1.0, 1.0, 1.0]",
+       [](Job& j, V v) { copy_list(j.box.aspect, v); }},
+      {"contact", "kn", Type::Float, kPositive, Need::Required, nullptr,
+       [](Job& j, V v) { j.contact.kn = v.x; }},
+      {"contact", "kt", Type::Float, kNonNegative, Need::Optional, "0.0",
+       [](Job& j, V v) { j.contact.kt = v.x; }},
+      {"contact", "gamma_n", Type::Float, kNonNegative, Need::Optional, "0.0",
+       [](Job& j, V v) { j.contact.gamma_n = v.x; }},
+      {"contact", "gamma_t", Type::Float, kNonNegative, Need::Optional, "0.0",
+       [](Job& j, V v) { j.contact.gamma_t = v.x; }},
+      {"contact", "mu", Type::Float, kNonNegative, Need::Optional, "0.0",
+       [](Job& j, V v) { j.contact.mu = v.x; }},
+      {"damping", "translational", Type::Float, kNonNegative, Need::Optional, "0.0",
+       [](Job& j, V v) { j.damping.translational = v.x; }},
+      {"damping", "rotational", Type::Float, kNonNegative, Need::Optional, "0.0",
+       [](Job& j, V v) { j.damping.rotational = v.x; }},
+      // exactly one of dt and dt_over_tc, checked in job.cpp
+      {"time", "dt", Type::Float, kPositive, Need::Optional, nullptr,
+       [](Job& j, V v) { j.time.dt = v.x; }},
+      {"time", "dt_over_tc", Type::Float, R('(', 0, 1, ']'), Need::Optional, nullptr,
+       [](Job& j, V v) { j.time.dt_over_tc = v.x; }},
+      // default 0.1 * radius_mean and upper bound 2 * radius_mean, in job.cpp
+      {"neighbors", "skin", Type::Float, kPositive, Need::Optional, nullptr,
+       [](Job& j, V v) { j.neighbors.skin = v.x; }},
+      {"decomposition", "grid", Type::Int3, R('[', 0, INT_MAX, ']'), Need::Optional, "[0, 0, 0]",
+       [](Job& j, V v) { copy_list(j.decomposition.grid, v); }, 0, Extra::GridRule},
+      {"output", "every", Type::Int, R('[', 1, kInf, ')'), Need::Optional, "1000",
+       [](Job& j, V v) { j.output.every = v.i; }},
+      {"output", "polar_tau", Type::FloatList, R('[', 0, 1, ']'), Need::Optional, "[]",
+       [](Job& j, V v) { j.output.polar_tau = v.list; }},
+      {"output", "progress_seconds", Type::Float, kNonNegative, Need::Optional, "10.0",
+       [](Job& j, V v) { j.output.progress_seconds = v.x; }},
+      {"output", "timeseries", Type::Bool, kAny, Need::Optional, "true",
+       [](Job& j, V v) { j.output.timeseries = v.b; }},
+      {"safety", "max_overlap", Type::Float, R('(', 0, 1, ']'), Need::Optional, "0.6",
+       [](Job& j, V v) { j.safety.max_overlap = v.x; }},
+  };
+  return keys;
+}
+
+const std::vector<KeySpec<PhaseSpec>>& phase_keys() {
+  using P = PhaseSpec&;
+  using V = const Value&;
+  // Rows of one key name with different kinds differ in range; the order is the order in which
+  // messages list a kind's keys.
+  static const std::vector<KeySpec<PhaseSpec>> keys = {
+      {"phase", "name", Type::String, kAny, Need::Required, nullptr,
+       [](P p, V v) { p.name = v.s; }, kAllKinds, Extra::Identifier},
+      {"phase", "kind", Type::String, kAny, Need::Required, nullptr,
+       [](P p, V v) { p.kind = static_cast<PhaseKind>(v.i); }, kAllKinds, Extra::Kind},
+      // default 0 = output.every
+      {"phase", "output_every", Type::Int, R('[', 1, kInf, ')'), Need::Optional, nullptr,
+       [](P p, V v) { p.output_every = v.i; }, kAllKinds},
+      {"phase", "volume_fraction", Type::Float, R('(', 0, 0.5, ']'), Need::Required, nullptr,
+       [](P p, V v) { p.volume_fraction = v.x; }, kGas},
+      {"phase", "volume_fraction", Type::Float, R('(', 0, 0.95, ')'), Need::Required, nullptr,
+       [](P p, V v) { p.volume_fraction = v.x; }, kIsotropic},
+      {"phase", "velocity", Type::Float, kNonNegative, Need::Optional, "0.0",
+       [](P p, V v) { p.velocity = v.x; }, kGas},
+      {"phase", "duration", Type::Float, kNonNegative, Need::Required, nullptr,
+       [](P p, V v) { p.duration = v.x; }, kGas},
+      {"phase", "duration", Type::Float, kPositive, Need::Required, nullptr,
+       [](P p, V v) { p.duration = v.x; }, kIsotropic | kRelax},
+      {"phase", "kinetic_ratio", Type::Float, kNonNegative, Need::Optional, "0.0",
+       [](P p, V v) { p.kinetic_ratio = v.x; }, kRelax},
+      {"phase", "unbalanced_force", Type::Float, kNonNegative, Need::Optional, "0.0",
+       [](P p, V v) { p.unbalanced_force = v.x; }, kRelax},
+      {"phase", "direction", Type::Float3, kNonNegative, Need::Optional, "[0.0, 0.0, 1.0]",
+       [](P p, V v) { copy_list(p.direction, v); }, kDeform, Extra::NotAllZero},
+      // exactly one of volume_fraction_max and strain_amplitude, checked in job.cpp
+      {"phase", "volume_fraction_max", Type::Float, R('(', 0, 0.95, ')'), Need::Optional, nullptr,
+       [](P p, V v) { p.volume_fraction_max = v.x; }, kDeform},
+      {"phase", "strain_amplitude", Type::Float, R('(', 0, 1, ')'), Need::Optional, nullptr,
+       [](P p, V v) { p.strain_amplitude = v.x; }, kDeform},
+      {"phase", "period", Type::Float, kPositive, Need::Required, nullptr,
+       [](P p, V v) { p.period = v.x; }, kDeform},
+      {"phase", "tau_begin", Type::Float, R('[', 0, 1, ')'), Need::Optional, "0.0",
+       [](P p, V v) { p.tau_begin = v.x; }, kDeform},
+      // and > tau_begin, checked in job.cpp
+      {"phase", "tau_end", Type::Float, R('(', 0, 1, ']'), Need::Required, nullptr,
+       [](P p, V v) { p.tau_end = v.x; }, kDeform},
+  };
+  return keys;
+}
+
+const std::vector<std::string>& section_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (const auto& k : job_keys()) {
+      if (v.empty() || v.back() != k.table) v.emplace_back(k.table);
+    }
+    return v;
+  }();
+  return names;
+}
+
+bool is_identifier(const std::string& s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) {
+    return std::isalnum(c) || c == '.' || c == '_' || c == '-';
+  });
+}
+
+std::optional<PhaseKind> kind_from_name(const std::string& s) {
+  for (PhaseKind k : {PhaseKind::Gas, PhaseKind::Isotropic, PhaseKind::Relax, PhaseKind::Deform}) {
+    if (s == phase_kind_name(k)) return k;
+  }
+  return std::nullopt;
+}
+
+const char* type_name(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::string: return "string";
+    case toml::node_type::integer: return "integer";
+    case toml::node_type::floating_point: return "float";
+    case toml::node_type::boolean: return "boolean";
+    case toml::node_type::array: return "array";
+    case toml::node_type::table: return "table";
+    case toml::node_type::date: return "date";
+    case toml::node_type::time: return "time";
+    case toml::node_type::date_time: return "date-time";
+    case toml::node_type::none: break;
+  }
+  return "nothing";
+}
+
+std::string number_text(double x, Type type) {
+  char buf[32];
+  if (type == Type::Int || type == Type::Int3) {
+    std::snprintf(buf, sizeof buf, "%lld", static_cast<long long>(x));
+  } else {
+    std::snprintf(buf, sizeof buf, "%.15g", x);
+  }
+  return buf;
+}
+
+bool convert(Type type, const Range& range, Extra extra, const toml::node& node, Value& out,
+             Problem& problem) {
+  problem = {&node, "", ""};
+  switch (type) {
+    case Type::Int:
+    case Type::Float:
+      if (!read_number(type, range, node, out, problem.what)) return false;
+      break;
+    case Type::Bool:
+    case Type::String:
+      if (type == Type::Bool ? !node.is_boolean() : !node.is_string()) {
+        problem.what = std::string("expected ") + expected_text(type) + ", got " + type_name(node);
+        return false;
+      }
+      out.b = node.value_or(false);
+      out.s = node.value_or(std::string());
+      break;
+    case Type::Int3:
+    case Type::Float3:
+    case Type::FloatList: {
+      const toml::array* a = node.as_array();
+      const bool fixed = type != Type::FloatList;
+      if (!a || (fixed && a->size() != 3)) {
+        problem.what = std::string("expected ") + expected_text(type) + ", got " +
+                       (a ? "an array of " + std::to_string(a->size()) : type_name(node));
+        return false;
+      }
+      const Type element = type == Type::Int3 ? Type::Int : Type::Float;
+      for (std::size_t k = 0; k < a->size(); ++k) {
+        Value v;
+        if (!read_number(element, range, *a->get(k), v, problem.what)) {
+          problem = {a->get(k), "[" + std::to_string(k) + "]", problem.what};
+          return false;
+        }
+        out.list.push_back(v.x);
+      }
+      break;
+    }
+  }
+  problem.what = check_extra(extra, out, type);
+  return problem.what.empty();
+}
+
+std::optional<toml::table> parse_value(const std::string& text) {
+  try {
+    return toml::parse("v = " + text);
+  } catch (const toml::parse_error&) {
+    return std::nullopt;
+  }
+}
+
+}  // namespace pardem::io::schema

@@ -1,0 +1,102 @@
+#include "pardem/io/particle_file.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "pardem/core/error.hpp"
+#include "pardem/core/log.hpp"
+
+namespace pardem::io {
+
+namespace {
+
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream ss(line);
+  while (std::getline(ss, cell, ',')) {
+    const auto b = cell.find_first_not_of(" \t\r");
+    const auto e = cell.find_last_not_of(" \t\r");
+    out.push_back(b == std::string::npos ? "" : cell.substr(b, e - b + 1));
+  }
+  return out;
+}
+
+[[noreturn]] void fail(const std::string& path, int line, const std::string& what) {
+  throw Error(format("%s:%d: %s", path.c_str(), line, what.c_str()), kExitCheckpoint);
+}
+
+double number(const std::string& path, int line, const std::string& col, const std::string& s) {
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || *end != '\0' || !std::isfinite(v))
+    fail(path, line, "column '" + col + "': '" + s + "' is not a finite number");
+  return v;
+}
+
+}  // namespace
+
+ParticleSet read_particle_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot open particle file", kExitCheckpoint);
+  ParticleSet set;
+  std::string line;
+  int lineno = 0;
+  bool have_box = false;
+  std::vector<std::string> header;
+  std::map<std::string, int> col;
+  std::set<GlobalId> ids;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    if (line[0] == '#') {
+      std::istringstream ss(line.substr(1));
+      std::string word;
+      ss >> word;
+      if (word == "box") {
+        if (!(ss >> set.box[0] >> set.box[1] >> set.box[2]) || !(set.box.minCoeff() > 0))
+          fail(path, lineno, "'# box' needs three positive lengths");
+        have_box = true;
+      }
+      continue;
+    }
+    if (header.empty()) {
+      header = split_csv(line);
+      for (size_t k = 0; k < header.size(); ++k) col[header[k]] = static_cast<int>(k);
+      for (const char* need : {"id", "radius", "x", "y", "z"})
+        if (!col.count(need)) fail(path, lineno, std::string("header lacks column '") + need + "'");
+      for (const auto& [name, k] : col) {
+        static const std::set<std::string> known{"id", "radius", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz"};
+        if (!known.count(name)) fail(path, lineno, "unknown column '" + name + "'");
+      }
+      continue;
+    }
+    const auto cells = split_csv(line);
+    if (cells.size() != header.size())
+      fail(path, lineno, format("%zu values, the header has %zu columns", cells.size(), header.size()));
+    auto get = [&](const char* name, double dflt) {
+      auto it = col.find(name);
+      return it == col.end() ? dflt : number(path, lineno, name, cells[it->second]);
+    };
+    ParticleRecord r;
+    const double id = get("id", -1);
+    if (!(id >= 0 && id < 4294967295.0 && id == std::floor(id)))
+      fail(path, lineno, "column 'id': must be a non-negative integer");
+    r.id = static_cast<GlobalId>(id);
+    if (!ids.insert(r.id).second) fail(path, lineno, format("id %u appears twice", r.id));
+    r.radius = get("radius", 0);
+    if (!(r.radius > 0)) fail(path, lineno, "column 'radius': must be > 0");
+    r.x = Vec3(get("x", 0), get("y", 0), get("z", 0));
+    r.v = Vec3(get("vx", 0), get("vy", 0), get("vz", 0));
+    r.w = Vec3(get("wx", 0), get("wy", 0), get("wz", 0));
+    set.particles.push_back(r);
+  }
+  if (!have_box) fail(path, lineno, "no '# box Lx Ly Lz' line");
+  if (set.particles.empty()) fail(path, lineno, "no particles");
+  return set;
+}
+
+}  // namespace pardem::io

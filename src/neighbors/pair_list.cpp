@@ -1,0 +1,93 @@
+#include <algorithm>
+#include <numeric>
+
+#include "pardem/neighbors/pair_list.hpp"
+
+namespace pardem {
+
+namespace {
+
+const HistoryRecord* find_history(const std::vector<HistoryRecord>& h, GlobalId a, GlobalId b) {
+  HistoryRecord probe;
+  probe.a = a;
+  probe.b = b;
+  auto it = std::lower_bound(h.begin(), h.end(), probe, history_less);
+  return (it != h.end() && it->a == a && it->b == b) ? &*it : nullptr;
+}
+
+}  // namespace
+
+void build_pair_list(const ParticleStore& s, const Box& box, const CellGrid& g, double skin,
+                     const std::vector<HistoryRecord>& history, PairList& list,
+                     NeighborStats& stats) {
+  list.clear();
+  const Index n = s.size();
+  std::vector<Index> order(static_cast<size_t>(n));
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](Index x, Index y) { return s.key[x] < s.key[y]; });
+
+  std::vector<Index> partners;
+  std::int64_t candidates = 0;
+  for (Index i : order) {
+    const int c = g.local_cell(s.pos[i]);
+    int l[3] = {c % g.nlocal[0], (c / g.nlocal[0]) % g.nlocal[1], c / (g.nlocal[0] * g.nlocal[1])};
+    partners.clear();
+    for (int dz = -1; dz <= 1; ++dz) {
+      int z = l[2] + dz;
+      if (g.periodic[2]) z = (z + g.nlocal[2]) % g.nlocal[2];
+      else if (z < 0 || z >= g.nlocal[2]) continue;
+      for (int dy = -1; dy <= 1; ++dy) {
+        int y = l[1] + dy;
+        if (g.periodic[1]) y = (y + g.nlocal[1]) % g.nlocal[1];
+        else if (y < 0 || y >= g.nlocal[1]) continue;
+        for (int dx = -1; dx <= 1; ++dx) {
+          int x = l[0] + dx;
+          if (g.periodic[0]) x = (x + g.nlocal[0]) % g.nlocal[0];
+          else if (x < 0 || x >= g.nlocal[0]) continue;
+          const int cell = x + g.nlocal[0] * (y + g.nlocal[1] * z);
+          for (Index m = g.cell_begin[cell]; m < g.cell_begin[cell + 1]; ++m) {
+            const Index j = g.members[m];
+            if (s.key[j] <= s.key[i]) continue;  // each pair once, from its lower key
+            if (!s.owned(i) && !s.owned(j)) continue;
+            ++candidates;
+            const double cut = s.radius[i] + s.radius[j] + skin;
+            if (box.separation(s.pos[i], s.pos[j]).squaredNorm() < cut * cut) partners.push_back(j);
+          }
+        }
+      }
+    }
+    std::sort(partners.begin(), partners.end(),
+              [&](Index x, Index y) { return s.key[x] < s.key[y]; });
+    for (Index j : partners) {
+      list.lo.push_back(i);
+      list.hi.push_back(j);
+      const GlobalId gi = s.gid[i], gj = s.gid[j];
+      const HistoryRecord* r = find_history(history, std::min(gi, gj), std::max(gi, gj));
+      if (r) {
+        list.xi.push_back(gi < gj ? r->xi : Vec3(-r->xi));
+        list.state.push_back(r->state);
+      } else {
+        list.xi.push_back(Vec3::Zero());
+        list.state.push_back(0);
+      }
+    }
+  }
+  stats.pairs = static_cast<std::int64_t>(list.size());
+  stats.candidates = candidates;
+  stats.cells = static_cast<std::int64_t>(g.cell_begin.size()) - 1;
+}
+
+void extract_history(const PairList& list, const ParticleStore& s, std::vector<HistoryRecord>& out) {
+  for (size_t k = 0; k < list.size(); ++k) {
+    if (!(list.state[k] & kTouching)) continue;
+    const GlobalId gi = s.gid[list.lo[k]], gj = s.gid[list.hi[k]];
+    HistoryRecord r;
+    r.a = std::min(gi, gj);
+    r.b = std::max(gi, gj);
+    r.xi = gi < gj ? list.xi[k] : Vec3(-list.xi[k]);
+    r.state = list.state[k];
+    out.push_back(r);
+  }
+}
+
+}  // namespace pardem

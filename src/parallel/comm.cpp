@@ -1,0 +1,84 @@
+#include "pardem/parallel/comm.hpp"
+
+namespace pardem {
+
+Comm::Comm(MPI_Comm c) : comm_(c) {
+  MPI_Comm_rank(comm_, &rank_);
+  MPI_Comm_size(comm_, &size_);
+}
+
+double Comm::max(double x) const {
+  double r = x;
+  MPI_Allreduce(&x, &r, 1, MPI_DOUBLE, MPI_MAX, comm_);
+  return r;
+}
+
+double Comm::min(double x) const {
+  double r = x;
+  MPI_Allreduce(&x, &r, 1, MPI_DOUBLE, MPI_MIN, comm_);
+  return r;
+}
+
+std::int64_t Comm::sum(std::int64_t x) const {
+  std::int64_t r = x;
+  MPI_Allreduce(&x, &r, 1, MPI_INT64_T, MPI_SUM, comm_);
+  return r;
+}
+
+std::int64_t Comm::max(std::int64_t x) const {
+  std::int64_t r = x;
+  MPI_Allreduce(&x, &r, 1, MPI_INT64_T, MPI_MAX, comm_);
+  return r;
+}
+
+void Comm::max_inplace(std::vector<double>& xs) const {
+  if (xs.empty()) return;
+  MPI_Allreduce(MPI_IN_PLACE, xs.data(), static_cast<int>(xs.size()), MPI_DOUBLE, MPI_MAX, comm_);
+}
+
+void Comm::sum_inplace(std::vector<std::int64_t>& xs) const {
+  if (xs.empty()) return;
+  MPI_Allreduce(MPI_IN_PLACE, xs.data(), static_cast<int>(xs.size()), MPI_INT64_T, MPI_SUM, comm_);
+}
+
+void Comm::sum_inplace(std::vector<ExactAccumulator>& acc) const {
+  if (acc.empty()) return;
+  constexpr int L = ExactAccumulator::kLimbs;
+  std::vector<std::int64_t> buf(acc.size() * (L + 1));
+  for (size_t i = 0; i < acc.size(); ++i) {
+    acc[i].normalize();  // limbs in [0, 2^32): the integer sum over ranks cannot overflow
+    for (int k = 0; k < L; ++k) buf[i * (L + 1) + k] = acc[i].limbs()[k];
+    buf[i * (L + 1) + L] = acc[i].flags();
+  }
+  MPI_Allreduce(MPI_IN_PLACE, buf.data(), static_cast<int>(buf.size()), MPI_INT64_T, MPI_SUM, comm_);
+  for (size_t i = 0; i < acc.size(); ++i) {
+    for (int k = 0; k < L; ++k) acc[i].limbs()[k] = buf[i * (L + 1) + k];
+    acc[i].flags() = buf[i * (L + 1) + L];
+    acc[i].normalize();
+  }
+}
+
+bool Comm::any(bool flag) const {
+  int f = flag ? 1 : 0, r = 0;
+  MPI_Allreduce(&f, &r, 1, MPI_INT, MPI_MAX, comm_);
+  return r != 0;
+}
+
+void Comm::barrier() const { MPI_Barrier(comm_); }
+
+std::vector<char> Comm::gather_bytes(const std::vector<char>& mine) const {
+  int n = static_cast<int>(mine.size());
+  std::vector<int> counts(root() ? size_ : 0), displs;
+  MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm_);
+  std::vector<char> all;
+  if (root()) {
+    displs.resize(size_);
+    int total = 0;
+    for (int r = 0; r < size_; ++r) { displs[r] = total; total += counts[r]; }
+    all.resize(total);
+  }
+  MPI_Gatherv(mine.data(), n, MPI_CHAR, all.data(), counts.data(), displs.data(), MPI_CHAR, 0, comm_);
+  return all;
+}
+
+}  // namespace pardem

@@ -1,0 +1,264 @@
+// Running the phases of a job: box paths, output cadence, relaxation criteria, progress lines,
+// and the time-series columns (declared once, here, for the writer and the row builder alike).
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <functional>
+
+#include "pardem/core/error.hpp"
+#include "pardem/core/log.hpp"
+#include "pardem/run/simulation.hpp"
+
+namespace pardem {
+
+namespace {
+
+struct RowData {
+  std::int64_t step;
+  double t, tau;
+  int phase;
+  Vec3 L, L0, rate;
+  const GlobalQuantities* g;
+};
+
+using Emit = std::function<void(const RowData&, std::vector<double>&)>;
+
+void put(std::vector<double>& o, const Vec3& v) { o.insert(o.end(), {v[0], v[1], v[2]}); }
+void put(std::vector<double>& o, const Mat3& m) {
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) o.push_back(m(a, b));
+}
+
+// Every time-series column: name, width, integer?, description, and how to fill it.
+const std::vector<std::pair<io::Column, Emit>>& row_spec() {
+  using C = io::Column;
+  static const std::vector<std::pair<io::Column, Emit>> spec = {
+      {C{"step", 1, true, "time step number"}, [](auto& r, auto& o) { o.push_back(double(r.step)); }},
+      {C{"t", 1, false, "time"}, [](auto& r, auto& o) { o.push_back(r.t); }},
+      {C{"phase", 1, true, "index of the phase in the job"}, [](auto& r, auto& o) { o.push_back(r.phase); }},
+      {C{"tau", 1, false, "t / period in deform phases, NaN elsewhere"}, [](auto& r, auto& o) { o.push_back(r.tau); }},
+      {C{"box", 3, false, "box lengths Lx, Ly, Lz"}, [](auto& r, auto& o) { put(o, r.L); }},
+      {C{"strain", 3, false, "engineering strain 1 - L/L0 per axis (compression positive)"},
+       [](auto& r, auto& o) { put(o, engineering_strain(r.L, r.L0)); }},
+      {C{"strain_true", 3, false, "true strain ln(L0/L) per axis"},
+       [](auto& r, auto& o) { put(o, true_strain(r.L, r.L0)); }},
+      {C{"strain_dev", 1, false, "deviatoric engineering strain sqrt(sum (e_i-e_j)^2 / 2)"},
+       [](auto& r, auto& o) { o.push_back(deviatoric_strain(engineering_strain(r.L, r.L0))); }},
+      {C{"strain_dev_true", 1, false, "deviatoric true strain"},
+       [](auto& r, auto& o) { o.push_back(deviatoric_strain(true_strain(r.L, r.L0))); }},
+      {C{"strain_rate", 3, false, "strain rate per axis, -dL/dt / L"}, [](auto& r, auto& o) { put(o, r.rate); }},
+      {C{"volume_fraction", 1, false, "solid volume / box volume"}, [](auto& r, auto& o) { o.push_back(r.g->volume_fraction); }},
+      {C{"stress", 9, false, "stress tensor (contact + kinetic), compression positive"},
+       [](auto& r, auto& o) { put(o, r.g->stress); }},
+      {C{"stress_kinetic", 9, false, "kinetic part sum m v v / V"}, [](auto& r, auto& o) { put(o, r.g->stress_kinetic); }},
+      {C{"pressure", 1, false, "p = tr(sigma)/3"}, [](auto& r, auto& o) { o.push_back(r.g->pressure); }},
+      {C{"stress_dev", 1, false, "sigma_dev = sqrt(3 J2)"}, [](auto& r, auto& o) { o.push_back(r.g->stress_dev); }},
+      {C{"s_dev", 1, false, "S_dev = sigma_dev / p"}, [](auto& r, auto& o) { o.push_back(r.g->s_dev); }},
+      {C{"s_dev_signed", 1, false, "S_dev with the sign of sigma_zz - (sigma_xx + sigma_yy)/2"},
+       [](auto& r, auto& o) { o.push_back(r.g->s_dev_signed); }},
+      {C{"fabric", 9, false, "fabric tensor (1/V) sum_p V_p sum_c n n"}, [](auto& r, auto& o) { put(o, r.g->fabric); }},
+      {C{"f_dev", 1, false, "F_dev = sqrt(3 J2) of the fabric"}, [](auto& r, auto& o) { o.push_back(r.g->f_dev); }},
+      {C{"f_dev_signed", 1, false, "F_dev with the sign of F_zz - (F_xx + F_yy)/2"},
+       [](auto& r, auto& o) { o.push_back(r.g->f_dev_signed); }},
+      {C{"contacts", 1, true, "number of contacts"}, [](auto& r, auto& o) { o.push_back(double(r.g->contacts)); }},
+      {C{"rattlers", 1, true, "particles with fewer than 4 (mu = 0) or 2 (mu > 0) contacts"},
+       [](auto& r, auto& o) { o.push_back(double(r.g->rattlers)); }},
+      {C{"coordination", 1, false, "C = 2 contacts / particles"}, [](auto& r, auto& o) { o.push_back(r.g->coordination); }},
+      {C{"coordination_nonrattler", 1, false, "mean contacts of the non-rattlers"},
+       [](auto& r, auto& o) { o.push_back(r.g->coordination_nonrattler); }},
+      {C{"e_kin", 1, false, "translational kinetic energy"}, [](auto& r, auto& o) { o.push_back(r.g->e_kin); }},
+      {C{"e_kin_rot", 1, false, "rotational kinetic energy"}, [](auto& r, auto& o) { o.push_back(r.g->e_kin_rot); }},
+      {C{"e_elastic", 1, false, "elastic energy, normal springs"}, [](auto& r, auto& o) { o.push_back(r.g->e_el_normal); }},
+      {C{"e_elastic_t", 1, false, "elastic energy, tangential springs"}, [](auto& r, auto& o) { o.push_back(r.g->e_el_tangential); }},
+      {C{"mean_fn", 1, false, "mean normal contact force"}, [](auto& r, auto& o) { o.push_back(r.g->mean_fn); }},
+      {C{"unbalanced_force", 1, false, "<|sum of contact forces on p|> / <f_n>"},
+       [](auto& r, auto& o) { o.push_back(r.g->mean_unbalanced); }},
+      {C{"inertial_number", 1, false, "max rate * <d> * sqrt(rho / p)"}, [](auto& r, auto& o) { o.push_back(r.g->inertial_number); }},
+      {C{"phi_wsl", 1, false, "fraction of contacts weak (f_n < <f_n>) and sliding"}, [](auto& r, auto& o) { o.push_back(r.g->frac_wsl); }},
+      {C{"phi_ssl", 1, false, "fraction strong and sliding"}, [](auto& r, auto& o) { o.push_back(r.g->frac_ssl); }},
+      {C{"phi_wst", 1, false, "fraction weak and sticking"}, [](auto& r, auto& o) { o.push_back(r.g->frac_wst); }},
+      {C{"phi_sst", 1, false, "fraction strong and sticking"}, [](auto& r, auto& o) { o.push_back(r.g->frac_sst); }},
+      {C{"max_overlap", 1, false, "largest overlap / smaller radius"}, [](auto& r, auto& o) { o.push_back(r.g->max_overlap_ratio); }},
+  };
+  return spec;
+}
+
+std::string hms(double s) {
+  if (!std::isfinite(s) || s < 0) return "--:--:--";
+  const long t = static_cast<long>(s + 0.5);
+  return format("%02ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+}
+
+}  // namespace
+
+std::vector<io::Column> Simulation::columns() const {
+  std::vector<io::Column> c;
+  for (const auto& [col, emit] : row_spec()) c.push_back(col);
+  return c;
+}
+
+void Simulation::write_row(size_t phase, double tau, const Vec3& rate, const GlobalQuantities& g) {
+  if (!series_) return;
+  ScopedTimer t(timers_, Section::IO);
+  RowData r{step_, time_, tau, static_cast<int>(phase), box_.lengths(), strain_reference_, rate, &g};
+  std::vector<double> values;
+  for (const auto& [col, emit] : row_spec()) emit(r, values);
+  series_->append(values);
+}
+
+void Simulation::write_polar(size_t phase, double tau, const PolarDistribution& p) {
+  if (!series_) return;
+  ScopedTimer t(timers_, Section::IO);
+  auto vec = [](const auto& a) { return std::vector<double>(a.begin(), a.end()); };
+  series_->write_polar(polar_index_++,
+                       {{"tau", tau}, {"t", time_}, {"step", double(step_)}, {"phase", double(phase)}},
+                       {{"theta", vec(p.theta)}, {"count", vec(p.count)}, {"density", vec(p.density)},
+                        {"mean_fn", vec(p.mean_fn)}, {"mean_mobilization", vec(p.mean_mobilization)}});
+}
+
+void Simulation::run() {
+  const std::string dir = opt_.output_dir.empty() ? job_.output_dir : opt_.output_dir;
+  if (opt_.write_files && comm_.root()) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw Error("cannot create output directory " + dir + ": " + ec.message());
+    series_ = std::make_unique<io::TimeSeriesWriter>(dir + "/timeseries.h5", columns());
+    series_->write_attribute("job_text", job_.text);
+    series_->write_attribute("job_file", job_.file);
+    series_->write_attribute("version", PARDEM_VERSION);
+    series_->write_attribute("dt", derived_.dt);
+    series_->write_attribute("tc_min", derived_.tc_min);
+    series_->write_attribute("ranks", double(comm_.size()));
+  }
+  total_steps_planned_ = 0;
+  for (const auto& p : plan_) total_steps_planned_ += p.steps;
+  if (!opt_.quiet)
+    for (const auto& line : describe()) log_info(line);
+  wall_start_ = wall_last_progress_ = wall_seconds();
+  progress_step_ = step_;
+  {
+    ScopedTimer t(timers_, Section::Analysis);
+    const GlobalQuantities g = measure();
+    write_row(0, NAN, Vec3::Zero(), g);
+  }
+  for (size_t k = 0; k < plan_.size(); ++k) run_phase(k);
+  final_report();
+}
+
+void Simulation::run_phase(size_t index) {
+  const PhasePlan& p = plan_[index];
+  const io::PhaseSpec& ps = p.spec;
+  const bool deform = ps.kind == io::PhaseKind::Deform;
+  const long every = ps.output_every > 0 ? ps.output_every : job_.output.every;
+  const Vec3 L0 = box_.lengths();
+  CosineCycle cycle = p.cycle;
+  if (deform) {
+    if (ps.tau_begin == 0.0) strain_reference_ = L0;  // the element test starts here
+    cycle.L0 = strain_reference_;
+  }
+  std::vector<double> polar;  // requested tau values this phase reaches, ascending
+  if (deform)
+    for (double tau : job_.output.polar_tau)
+      if (tau >= ps.tau_begin && tau <= ps.tau_end) polar.push_back(tau);
+  std::sort(polar.begin(), polar.end());
+  size_t next_polar = 0;
+  if (next_polar < polar.size() && polar[next_polar] == ps.tau_begin) {  // the state right now
+    ScopedTimer t(timers_, Section::Analysis);
+    write_polar(index, ps.tau_begin, measure_polar());
+    ++next_polar;
+  }
+  const double dt = derived_.dt;
+  bool criteria_met = false;
+  std::int64_t k = 0;
+  for (; k < p.steps; ++k) {
+    const std::int64_t kk = k + 1;
+    const double t = static_cast<double>(kk) * dt;
+    Vec3 L = L0;
+    double tau = NAN;
+    switch (ps.kind) {
+      case io::PhaseKind::Gas:
+      case io::PhaseKind::Relax:
+        strain_rate_ = Vec3::Zero();
+        break;
+      case io::PhaseKind::Isotropic:
+        L = half_cosine_lengths(L0, p.box_end, t, ps.duration);
+        strain_rate_ = half_cosine_rate(L0, p.box_end, t, ps.duration);
+        break;
+      case io::PhaseKind::Deform:
+        tau = std::min(ps.tau_begin + t / ps.period, ps.tau_end);
+        L = cycle.lengths(tau);
+        strain_rate_ = cycle.strain_rate(tau);
+        break;
+    }
+    const bool row = kk % every == 0 || kk == p.steps;
+    const bool polar_due = next_polar < polar.size() && tau >= polar[next_polar];
+    step(L, row || polar_due);
+    ++steps_done_;
+    if (row || polar_due) {
+      ScopedTimer timer(timers_, Section::Analysis);
+      if (row) {
+        const GlobalQuantities g = measure();
+        write_row(index, tau, strain_rate_, g);
+        if (deform) max_inertial_ = std::max(max_inertial_, g.inertial_number);
+        if (ps.kind == io::PhaseKind::Relax && (ps.kinetic_ratio > 0 || ps.unbalanced_force > 0)) {
+          const double ratio = (g.e_kin + g.e_kin_rot) / g.e_el_normal;
+          criteria_met = (ps.kinetic_ratio == 0 || ratio < ps.kinetic_ratio) &&
+                         (ps.unbalanced_force == 0 || g.mean_unbalanced < ps.unbalanced_force);
+          if (criteria_met && !opt_.quiet)
+            log_info(format("phase %s: relaxed at t = %.6g: E_kin/E_el = %.3g, unbalanced force %.3g",
+                            ps.name.c_str(), time_, ratio, g.mean_unbalanced));
+        }
+      }
+      while (next_polar < polar.size() && tau >= polar[next_polar]) {
+        write_polar(index, polar[next_polar], measure_polar());
+        ++next_polar;
+      }
+    }
+    progress(index, kk, p.steps, tau, false);
+    if (criteria_met) break;
+  }
+  if (ps.kind == io::PhaseKind::Relax && (ps.kinetic_ratio > 0 || ps.unbalanced_force > 0) &&
+      !criteria_met && !opt_.quiet)
+    log_info(format("phase %s: reached its duration before the relaxation criteria", ps.name.c_str()));
+  // Steps a relax phase did not need no longer count towards the ETA.
+  total_steps_planned_ -= p.steps - std::min<std::int64_t>(k + 1, p.steps);
+  strain_rate_ = Vec3::Zero();
+  progress(index, std::min<std::int64_t>(k + 1, p.steps), p.steps, NAN, true);
+}
+
+void Simulation::progress(size_t phase, std::int64_t k, std::int64_t steps, double tau, bool force) {
+  if (opt_.quiet || !comm_.root() || job_.output.progress_seconds <= 0) return;
+  const double now = wall_seconds();
+  if (!force && now - wall_last_progress_ < job_.output.progress_seconds) return;
+  const double rate = (step_ - progress_step_) / std::max(now - wall_last_progress_, 1e-9);
+  wall_last_progress_ = now;
+  progress_step_ = step_;
+  const std::string tau_text = std::isnan(tau) ? std::string("   -  ") : format("%.4f", tau);
+  log_info(format("[%s] step %lld/%lld t = %.6g tau = %s | %.0f steps/s, %.3g particle-steps/s | "
+                  "ETA phase %s, run %s",
+                  plan_[phase].spec.name.c_str(), static_cast<long long>(k),
+                  static_cast<long long>(steps), time_, tau_text.c_str(), rate, rate * total_particles_,
+                  hms((steps - k) / rate).c_str(), hms((total_steps_planned_ - steps_done_) / rate).c_str()));
+}
+
+void Simulation::final_report() {
+  const double wall = wall_seconds() - wall_start_;
+  std::vector<double> mx, mine;
+  for (int s = 0; s < static_cast<int>(Section::Count); ++s) mine.push_back(timers_.get(static_cast<Section>(s)));
+  mx = mine;
+  comm_.max_inplace(mx);
+  const std::int64_t ghosts = comm_.sum(static_cast<std::int64_t>(store_.n_ghost()));
+  if (opt_.quiet) return;
+  log_info(format("done: %lld steps in %.3f s wall, %.4g particle-steps/s (%.4g per rank), "
+                  "%lld rebuilds, %lld ghosts, max inertial number in deform phases %.3g",
+                  static_cast<long long>(steps_done_), wall, steps_done_ * double(total_particles_) / wall,
+                  steps_done_ * double(total_particles_) / wall / comm_.size(),
+                  static_cast<long long>(rebuilds_), static_cast<long long>(ghosts), max_inertial_));
+  std::string line = "time (s, rank 0 / max over ranks):";
+  for (int s = 0; s < static_cast<int>(Section::Count); ++s)
+    line += format(" %s %.3f/%.3f", section_name(static_cast<Section>(s)), mine[s], mx[s]);
+  log_info(line);
+  if (series_) log_info("time series: " + series_->path() + format(" (%lld rows)", static_cast<long long>(series_->rows())));
+}
+
+}  // namespace pardem

@@ -1,0 +1,1 @@
+pardem_add_test(test_job SOURCES io/test_job.cpp NP 1)
