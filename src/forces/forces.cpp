@@ -40,8 +40,9 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::
       s.t[j] = s.t[j] + c.torque_j;
     }
     list.state[k] = kTouching | (c.sliding ? kSliding : 0);
-    const double ratio = c.delta / std::min(s.radius[i], s.radius[j]);
-    if (!(ratio <= worst)) {  // also catches NaN
+    const double amin = std::min(s.radius[i], s.radius[j]);
+    if (!(c.delta <= worst * amin)) {  // a new largest overlap ratio (also catches NaN)
+      const double ratio = c.delta / amin;
       worst = std::isnan(ratio) ? INFINITY : ratio;
       report.worst_a = s.gid[i];
       report.worst_b = s.gid[j];

@@ -144,18 +144,14 @@ void Halo::forward(ParticleStore& s, bool friction) {
               comm_.raw(), &req.back());
   }
   for (size_t k = 0; k < n; ++k) {
-    sbuf_[k].clear();
-    for (Index i : send_list_[k]) s.pack(i, groups, sbuf_[k]);
+    s.pack_list(send_list_[k], groups, sbuf_[k]);
     req.emplace_back();
     MPI_Isend(sbuf_[k].data(), static_cast<int>(sbuf_[k].size()), MPI_BYTE, nbr_[k], kTagForward,
               comm_.raw(), &req.back());
     stats_.bytes_forward += static_cast<std::int64_t>(sbuf_[k].size());
   }
   MPI_Waitall(static_cast<int>(req.size()), req.data(), MPI_STATUSES_IGNORE);
-  for (size_t k = 0; k < n; ++k) {
-    const char* p = rbuf_[k].data();
-    for (Index q = 0; q < recv_count_[k]; ++q) p += s.unpack(recv_begin_[k] + q, groups, p);
-  }
+  for (size_t k = 0; k < n; ++k) s.unpack_range(recv_begin_[k], recv_count_[k], groups, rbuf_[k].data());
   stats_.messages += static_cast<std::int64_t>(2 * n);
 }
 

@@ -149,6 +149,8 @@ const std::vector<KeySpec<Job>>& job_keys() {
        [](Job& j, V v) { j.output.progress_seconds = v.x; }},
       {"output", "timeseries", Type::Bool, kAny, Need::Optional, "true",
        [](Job& j, V v) { j.output.timeseries = v.b; }},
+      {"output", "particle_files", Type::Bool, kAny, Need::Optional, "false",
+       [](Job& j, V v) { j.output.particle_files = v.b; }},
       {"safety", "max_overlap", Type::Float, R('(', 0, 1, ']'), Need::Optional, "0.6",
        [](Job& j, V v) { j.safety.max_overlap = v.x; }},
   };

@@ -99,4 +99,20 @@ ParticleSet read_particle_csv(const std::string& path) {
   return set;
 }
 
+void write_particle_csv(const std::string& path, const ParticleSet& set) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw Error("cannot write particle file " + path);
+    out.precision(17);
+    out << "# box " << set.box[0] << " " << set.box[1] << " " << set.box[2] << "\n";
+    out << "id,radius,x,y,z,vx,vy,vz,wx,wy,wz\n";
+    for (const auto& r : set.particles)
+      out << r.id << "," << r.radius << "," << r.x[0] << "," << r.x[1] << "," << r.x[2] << "," << r.v[0] << ","
+          << r.v[1] << "," << r.v[2] << "," << r.w[0] << "," << r.w[1] << "," << r.w[2] << "\n";
+    if (!out) throw Error("cannot write particle file " + path);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw Error("cannot rename " + tmp + " to " + path);
+}
+
 }  // namespace pardem::io

@@ -7,6 +7,7 @@
 
 #include "pardem/core/error.hpp"
 #include "pardem/core/log.hpp"
+#include "pardem/io/particle_file.hpp"
 #include "pardem/run/simulation.hpp"
 
 namespace pardem {
@@ -117,11 +118,13 @@ void Simulation::write_polar(size_t phase, double tau, const PolarDistribution& 
 }
 
 void Simulation::run() {
-  const std::string dir = opt_.output_dir.empty() ? job_.output_dir : opt_.output_dir;
+  const std::string dir = output_dir();
   if (opt_.write_files && comm_.root()) {
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
     if (ec) throw Error("cannot create output directory " + dir + ": " + ec.message());
+  }
+  if (opt_.write_files && comm_.root() && job_.output.timeseries) {
     series_ = std::make_unique<io::TimeSeriesWriter>(dir + "/timeseries.h5", columns());
     series_->write_attribute("job_text", job_.text);
     series_->write_attribute("job_file", job_.file);
@@ -224,6 +227,31 @@ void Simulation::run_phase(size_t index) {
   total_steps_planned_ -= p.steps - std::min<std::int64_t>(k + 1, p.steps);
   strain_rate_ = Vec3::Zero();
   progress(index, std::min<std::int64_t>(k + 1, p.steps), p.steps, NAN, true);
+  if (opt_.write_files && job_.output.particle_files) {
+    ScopedTimer t(timers_, Section::IO);
+    write_particles(output_dir() + "/particles-" + ps.name + ".csv");
+  }
+}
+
+std::string Simulation::output_dir() const {
+  return opt_.output_dir.empty() ? job_.output_dir : opt_.output_dir;
+}
+
+void Simulation::write_particles(const std::string& path) const {
+  const auto all = gather_state();  // every rank: simple, and only at phase ends
+  if (!comm_.root()) return;
+  io::ParticleSet set;
+  set.box = box_.lengths();
+  set.particles.resize(all.size());
+  for (size_t k = 0; k < all.size(); ++k) {
+    auto& r = set.particles[k];
+    r.id = all[k].id;
+    r.radius = all[k].radius;
+    r.x = box_.position(all[k].pos);
+    r.v = all[k].v;
+    r.w = all[k].w;
+  }
+  io::write_particle_csv(path, set);
 }
 
 void Simulation::progress(size_t phase, std::int64_t k, std::int64_t steps, double tau, bool force) {

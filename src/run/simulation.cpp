@@ -63,13 +63,17 @@ void Simulation::rebuild(bool new_keys) {
   ++rebuilds_;
 }
 
-void Simulation::evaluate_forces(bool record) {
+void Simulation::evaluate_forces(bool record) { forces(record, 0.0); }
+
+// spring_dt: the time over which the tangential springs grow (dt in a step, 0 when the forces of
+// the present state are evaluated without advancing it, e.g. at t = 0).
+void Simulation::forces(bool record, double spring_dt) {
   {
     ScopedTimer t(timers_, Section::Halo);
     halo_->forward(store_, derived_.kernel.friction);
   }
   ScopedTimer t(timers_, Section::Pair);
-  compute_forces(store_, list_, box_, law_, damping_, derived_.dt, derived_.kernel,
+  compute_forces(store_, list_, box_, law_, damping_, spring_dt, derived_.kernel,
                  record ? &samples_ : nullptr, force_report_);
 }
 
@@ -125,7 +129,7 @@ void Simulation::step(const Vec3& next_box, bool record) {
   for (int a = 0; a < 3; ++a) lambda = std::min(lambda, box_.length(a) / box_ref_.length(a));
   const double allowance = lambda * skin - (1.0 - lambda) * 2.0 * derived_.r_max;
   if (2.0 * red[0] >= allowance) rebuild(true);
-  evaluate_forces(record);
+  forces(record, dt);
   {
     ScopedTimer t(timers_, Section::Integrate);
     kick(store_, dt, rotation);
@@ -169,7 +173,7 @@ PolarDistribution Simulation::measure_polar() const {
 std::vector<ParticleState> Simulation::gather_state() const {
   std::vector<ParticleState> mine(static_cast<size_t>(store_.n_owned));
   for (Index i = 0; i < store_.n_owned; ++i)
-    mine[i] = {store_.gid[i], store_.pos[i], store_.v[i], store_.w[i], store_.f[i], store_.t[i]};
+    mine[i] = {store_.gid[i], store_.radius[i], store_.pos[i], store_.v[i], store_.w[i], store_.f[i], store_.t[i]};
   int n = static_cast<int>(mine.size() * sizeof(ParticleState));
   std::vector<int> counts(static_cast<size_t>(comm_.size())), displs(counts.size());
   MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_.raw());

@@ -8,7 +8,8 @@
 // velocity, and dissipative forces use the predicted full-step velocity, so that the scheme is
 // second order (integrate/verlet.hpp). Normal relative velocity uses translation only: the
 // rotational part n . (n x w) is zero in exact arithmetic, and leaving it out keeps the
-// frictionless kernel bitwise equal to the general one at mu = 0.
+// frictionless kernel bitwise equal to the general one at mu = 0. The spring's length is restored
+// only when projecting shortened it measurably (see below).
 #include <algorithm>
 #include <cmath>
 
@@ -43,7 +44,7 @@ struct ContactForce {
 // Friction = false: no tangential force, torque or history (mu = 0); every contact counts as
 // sliding. Damping = false: gamma_n = gamma_t = 0 terms dropped.
 template <bool Friction, bool Damping>
-inline void contact_force(const LawParams& p, double dt, const Vec3& d, double r, double a_i,
+__attribute__((always_inline)) inline void contact_force(const LawParams& p, double dt, const Vec3& d, double r, double a_i,
                           double a_j, const PairVelocities& u, Vec3& xi, ContactForce& out) {
   const double inv_r = 1.0 / r;
   const Vec3 n = d * inv_r;
@@ -59,12 +60,19 @@ inline void contact_force(const LawParams& p, double dt, const Vec3& d, double r
     const double li = a_i - 0.5 * delta, lj = a_j - 0.5 * delta;  // shortened lever arms
     const Vec3 vc_h = (u.vh_i - u.vh_j) + n.cross(li * u.wh_i + lj * u.wh_j);
     const Vec3 vt_h = vc_h - n * n.dot(vc_h);
-    // Keep the spring in the current tangent plane, with its length.
-    const double xi2 = xi.squaredNorm();
-    if (xi2 > 0.0) {
-      const Vec3 xp = xi - n * n.dot(xi);
-      const double xp2 = xp.squaredNorm();
-      xi = xp2 > 0.0 ? Vec3(xp * std::sqrt(xi2 / xp2)) : Vec3::Zero();
+    // Keep the spring in the current tangent plane, with its length. When the normal has turned
+    // so little that projecting shortens the spring by less than 5e-13 (relative), the rescale
+    // (a division and a square root) would change nothing that matters and is skipped.
+    const double ndx = n.dot(xi);
+    if (ndx != 0.0) {
+      const double xi2 = xi.squaredNorm();
+      const Vec3 xp = xi - n * ndx;
+      if (ndx * ndx > 1e-12 * xi2) {
+        const double xp2 = xp.squaredNorm();
+        xi = xp2 > 0.0 ? Vec3(xp * std::sqrt(xi2 / xp2)) : Vec3::Zero();
+      } else {
+        xi = xp;
+      }
     }
     xi = xi + vt_h * dt;
     Vec3 ft = -p.kt * xi;

@@ -46,7 +46,8 @@ struct KernelChoice {
 };
 
 // Zeroes f and t of every particle, adds all pair forces, then background damping of the owned
-// particles. `samples` (may be null) receives the touching pairs.
+// particles. `samples` (may be null) receives the touching pairs. The tangential springs grow by
+// the half-step relative velocity times dt (0: evaluate the present state without advancing it).
 void compute_forces(ParticleStore& s, PairList& list, const Box& box, const contact::LawParams& law,
                     const BackgroundDamping& bg, double dt, KernelChoice kernel,
                     std::vector<ContactSample>* samples, ForceReport& report);

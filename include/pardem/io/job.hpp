@@ -85,6 +85,7 @@ struct Job {
     std::vector<double> polar_tau;     // tau values (deform phases) at which to write polar data
     double progress_seconds = 10.0;    // wall seconds between progress lines (0 = off)
     bool timeseries = true;
+    bool particle_files = false;       // particles-<phase>.csv at the end of every phase
   } output;
 
   struct Safety {

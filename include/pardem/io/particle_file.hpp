@@ -24,5 +24,8 @@ struct ParticleSet {
 
 // Throws Error(kExitCheckpoint) on a malformed file.
 ParticleSet read_particle_csv(const std::string& path);
+// Writes the same format (17 significant digits: read back, positions are exact to the last bit
+// of a double), rows in the order given.
+void write_particle_csv(const std::string& path, const ParticleSet& set);
 
 }  // namespace pardem::io

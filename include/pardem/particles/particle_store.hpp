@@ -91,6 +91,28 @@ struct ParticleStore {
     });
     return off;
   }
+  // Field-major packing of many particles (the per-step ghost update): every field of the groups
+  // for all of `list`, then the next field. unpack_range reads them into [begin, begin + count).
+  void pack_list(const std::vector<Index>& list, unsigned groups, std::vector<char>& buf) {
+    buf.resize(list.size() * packed_size(groups));
+    char* out = buf.data();
+    visit([&](auto& field, unsigned g) {
+      if (!(g & groups)) return;
+      using T = std::remove_reference_t<decltype(field[0])>;
+      for (Index i : list) {
+        std::memcpy(static_cast<void*>(out), &field[i], sizeof(T));
+        out += sizeof(T);
+      }
+    });
+  }
+  void unpack_range(Index begin, Index count, unsigned groups, const char* src) {
+    visit([&](auto& field, unsigned g) {
+      if (!(g & groups)) return;
+      using T = std::remove_reference_t<decltype(field[0])>;
+      std::memcpy(static_cast<void*>(&field[begin]), src, sizeof(T) * static_cast<size_t>(count));
+      src += sizeof(T) * static_cast<size_t>(count);
+    });
+  }
   // Reorders the owned range: new particle k is old particle order[k] (order has n_owned entries
   // or fewer: particles not listed are dropped). Ghosts are dropped.
   void permute_owned(const std::vector<Index>& order);

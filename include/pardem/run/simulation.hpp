@@ -39,6 +39,7 @@ struct Derived {
 // The state of one particle, gathered for comparisons between runs (by global id).
 struct ParticleState {
   GlobalId id;
+  double radius;
   FixedPos pos;
   Vec3 v, w, f, t;
 };
@@ -64,7 +65,7 @@ class Simulation {
 
   // Lower-level control, used by the phases and by tests.
   void step(const Vec3& next_box, bool record);  // one time step; the box changes affinely
-  void evaluate_forces(bool record);             // forces of the current state (no time step)
+  void evaluate_forces(bool record);             // forces of the current state (springs unchanged)
   GlobalQuantities measure() const;              // from the last recorded evaluation
   PolarDistribution measure_polar() const;
   std::vector<ParticleState> gather_state() const;  // all particles, sorted by id, every rank
@@ -86,6 +87,7 @@ class Simulation {
   void check_physics();
   void plan_phases();
   void rebuild(bool new_keys);
+  void forces(bool record, double spring_dt);
   void run_phase(size_t index);
   void write_row(size_t phase, double tau, const Vec3& rate, const GlobalQuantities& g);
   void write_polar(size_t phase, double tau, const PolarDistribution& p);
@@ -94,6 +96,8 @@ class Simulation {
   std::vector<io::Column> columns() const;
   void progress(size_t phase, std::int64_t k, std::int64_t steps, double tau, bool force);
   void final_report();
+  std::string output_dir() const;
+  void write_particles(const std::string& path) const;  // CSV of every particle (rank 0 writes)
 
   const Comm& comm_;
   io::Job job_;

@@ -1,0 +1,3 @@
+add_test(NAME app_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/app/test_cli.sh $<TARGET_FILE:pardem-mpi>
+         ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/scratch-cli)
+set_tests_properties(app_cli PROPERTIES TIMEOUT 300 PROCESSORS 2)
