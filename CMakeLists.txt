@@ -38,6 +38,8 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 # Bitwise reproducibility: never contract a*b+c into an FMA behind our back (different kernel
 # variants and inlining decisions would otherwise round differently). No -ffast-math anywhere.
 add_compile_options(-ffp-contract=off)
+# '#pragma omp simd' on the batched contact law (vectorisation only: no OpenMP runtime).
+add_compile_options(-fopenmp-simd -fno-math-errno)  # errno from sqrt blocks vectorisation; results are unchanged
 if(PARDEM_NATIVE)
   add_compile_options(-march=native)
 endif()

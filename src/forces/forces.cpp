@@ -1,57 +1,128 @@
 #include "pardem/forces/forces.hpp"
 
+#include "pardem/contact/batch.hpp"
+
 #include <cmath>
 
 namespace pardem {
 
 namespace {
 
+// Touching pairs are gathered into a batch (scalar loads), the law runs over the batch on SIMD
+// lanes (contact/batch.hpp), and the results are added to the particles in list order (scalar),
+// so every particle still sums its contacts in the canonical order.
 template <bool Friction, bool Damping, bool Record>
 void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::LawParams& law,
                double dt, std::vector<ContactSample>* samples, ForceReport& report) {
+  using contact::kBatch;
   const size_t npairs = list.size();
-  const Index* lo = list.lo.data();
-  const Index* hi = list.hi.data();
+  const Index* __restrict lo = list.lo.data();
+  const Index* __restrict hi = list.hi.data();
+  const std::uint64_t* __restrict pos = &s.pos.data()->c[0];  // x, y, z per particle
+  const double* __restrict rad = s.radius.data();
+  const double* __restrict vp = s.vp.data()->data();
+  const double* __restrict vh = s.vh.data()->data();
+  const double* __restrict wp = s.wp.data()->data();
+  const double* __restrict wh = s.wh.data()->data();
+  double* __restrict xi = list.xi.data()->data();
+  std::uint8_t* __restrict state = list.state.data();
+  const double lx = box.to_length(0), ly = box.to_length(1), lz = box.to_length(2);
   double worst = report.max_overlap_ratio;
   std::int64_t touching = 0;
+  contact::BatchIn in;
+  contact::BatchOut out;
+  alignas(64) Index si[kBatch], sj[kBatch];
+  size_t slot[kBatch];
+
+  int nb = 0;
+  double* __restrict force = s.f.data()->data();
+  double* __restrict torque = s.t.data()->data();
+  // The particle whose block of pairs is being added (the list is sorted by lo): its force and
+  // torque stay in registers until the block ends. The additions happen in the same order as
+  // with a store per pair, so the result is the same bits.
+  Index cur = -1;
+  double fc[3] = {0, 0, 0}, tcur[3] = {0, 0, 0};
+  auto retire = [&]() {
+    if (cur < 0) return;
+    for (int a = 0; a < 3; ++a) force[3 * cur + a] = fc[a];
+    if constexpr (Friction)
+      for (int a = 0; a < 3; ++a) torque[3 * cur + a] = tcur[a];
+    cur = -1;
+  };
+  // Law on the batch's lanes, then the results to the particles in list order.
+  auto flush = [&]() {
+    touching += nb;
+    contact::contact_batch<Friction, Damping>(law, dt, nb, in, out);
+    for (int l = 0; l < nb; ++l) {
+      const size_t k = slot[l];
+      const Index i = si[l], j = sj[l];
+      for (int a = 0; a < 3; ++a) {
+        force[3 * i + a] = force[3 * i + a] + out.f[a][l];
+        force[3 * j + a] = force[3 * j + a] - out.f[a][l];
+      }
+      if constexpr (Friction) {
+        for (int a = 0; a < 3; ++a) {
+          torque[3 * i + a] = torque[3 * i + a] + out.ti[a][l];
+          torque[3 * j + a] = torque[3 * j + a] + out.tj[a][l];
+          xi[3 * k + a] = in.xi[a][l];
+        }
+      }
+      state[k] = kTouching | (out.sliding[l] ? kSliding : 0);
+      const double amin = std::min(rad[i], rad[j]);
+      if (!(out.delta[l] <= worst * amin)) {  // a new largest overlap ratio (also catches NaN)
+        const double ratio = out.delta[l] / amin;
+        worst = std::isnan(ratio) ? INFINITY : ratio;
+        report.worst_a = s.gid[i];
+        report.worst_b = s.gid[j];
+        report.worst_delta = out.delta[l];
+      }
+      if constexpr (Record) {
+        samples->push_back({i, j, Vec3(in.d[0][l], in.d[1][l], in.d[2][l]),
+                            Vec3(out.n[0][l], out.n[1][l], out.n[2][l]),
+                            Vec3(out.ft[0][l], out.ft[1][l], out.ft[2][l]), list.xi[k], out.fn[l],
+                            out.delta[l], out.sliding[l] != 0});
+      }
+    }
+    nb = 0;
+  };
+
+  // Scalar gather: this CPU's vector gathers are slower than plain loads (measured).
   for (size_t k = 0; k < npairs; ++k) {
-    const Index i = lo[k], j = hi[k];
-    const Vec3 d = box.separation(s.pos[i], s.pos[j]);
-    const double r2 = d.squaredNorm();
-    const double R = s.radius[i] + s.radius[j];
+    const size_t i = static_cast<size_t>(lo[k]), j = static_cast<size_t>(hi[k]);
+    const double dx = static_cast<double>(static_cast<std::int64_t>(pos[3 * i] - pos[3 * j])) * lx;
+    const double dy = static_cast<double>(static_cast<std::int64_t>(pos[3 * i + 1] - pos[3 * j + 1])) * ly;
+    const double dz = static_cast<double>(static_cast<std::int64_t>(pos[3 * i + 2] - pos[3 * j + 2])) * lz;
+    const double r2 = (dx * dx + dy * dy) + dz * dz;
+    const double R = rad[i] + rad[j];
     if (!(r2 < R * R)) {
-      if (list.state[k]) {  // the contact opened: its history ends
-        list.state[k] = 0;
-        list.xi[k] = Vec3::Zero();
+      if (state[k]) {  // the contact opened: its history ends
+        state[k] = 0;
+        xi[3 * k] = xi[3 * k + 1] = xi[3 * k + 2] = 0.0;
       }
       continue;
     }
-    ++touching;
-    const double r = std::sqrt(r2);
-    const contact::PairVelocities u{s.vp[i], s.vp[j], s.wp[i], s.wp[j],
-                                    s.vh[i], s.vh[j], s.wh[i], s.wh[j]};
-    contact::ContactForce c;
-    contact::contact_force<Friction, Damping>(law, dt, d, r, s.radius[i], s.radius[j], u,
-                                              list.xi[k], c);
-    s.f[i] = s.f[i] + c.force;
-    s.f[j] = s.f[j] - c.force;
+    slot[nb] = k;
+    si[nb] = static_cast<Index>(i);
+    sj[nb] = static_cast<Index>(j);
+    in.d[0][nb] = dx; in.d[1][nb] = dy; in.d[2][nb] = dz;
+    in.r2[nb] = r2;
+    in.ai[nb] = rad[i];
+    in.aj[nb] = rad[j];
+    for (int a = 0; a < 3; ++a) in.dvp[a][nb] = vp[3 * i + a] - vp[3 * j + a];
     if constexpr (Friction) {
-      s.t[i] = s.t[i] + c.torque_i;
-      s.t[j] = s.t[j] + c.torque_j;
+      for (int a = 0; a < 3; ++a) {
+        in.dvh[a][nb] = vh[3 * i + a] - vh[3 * j + a];
+        in.whi[a][nb] = wh[3 * i + a];
+        in.whj[a][nb] = wh[3 * j + a];
+        in.wpi[a][nb] = wp[3 * i + a];
+        in.wpj[a][nb] = wp[3 * j + a];
+        in.xi[a][nb] = xi[3 * k + a];
+      }
     }
-    list.state[k] = kTouching | (c.sliding ? kSliding : 0);
-    const double amin = std::min(s.radius[i], s.radius[j]);
-    if (!(c.delta <= worst * amin)) {  // a new largest overlap ratio (also catches NaN)
-      const double ratio = c.delta / amin;
-      worst = std::isnan(ratio) ? INFINITY : ratio;
-      report.worst_a = s.gid[i];
-      report.worst_b = s.gid[j];
-      report.worst_delta = c.delta;
-    }
-    if constexpr (Record) {
-      samples->push_back({i, j, d, c.n, c.ft, list.xi[k], c.fn, c.delta, c.sliding});
-    }
+    if (++nb == kBatch) flush();
   }
+  if (nb > 0) flush();
+  retire();
   report.max_overlap_ratio = worst;
   report.touching = touching;
 }

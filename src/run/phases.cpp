@@ -276,12 +276,16 @@ void Simulation::final_report() {
   mx = mine;
   comm_.max_inplace(mx);
   const std::int64_t ghosts = comm_.sum(static_cast<std::int64_t>(store_.n_ghost()));
+  const std::int64_t pairs = comm_.sum(pairs_evaluated_), touching = comm_.sum(pairs_touching_);
   if (opt_.quiet) return;
   log_info(format("done: %lld steps in %.3f s wall, %.4g particle-steps/s (%.4g per rank), "
                   "%lld rebuilds, %lld ghosts, max inertial number in deform phases %.3g",
                   static_cast<long long>(steps_done_), wall, steps_done_ * double(total_particles_) / wall,
                   steps_done_ * double(total_particles_) / wall / comm_.size(),
                   static_cast<long long>(rebuilds_), static_cast<long long>(ghosts), max_inertial_));
+  log_info(format("pair list: %.3g entries per particle per step, %.1f %% of them touching "
+                  "(skin %.4g)", double(pairs) / std::max<double>(1.0, double(steps_done_ + 1)) / total_particles_,
+                  100.0 * touching / std::max<double>(1.0, double(pairs)), job_.neighbors.skin));
   std::string line = "time (s, rank 0 / max over ranks):";
   for (int s = 0; s < static_cast<int>(Section::Count); ++s)
     line += format(" %s %.3f/%.3f", section_name(static_cast<Section>(s)), mine[s], mx[s]);

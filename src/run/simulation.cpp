@@ -75,6 +75,8 @@ void Simulation::forces(bool record, double spring_dt) {
   ScopedTimer t(timers_, Section::Pair);
   compute_forces(store_, list_, box_, law_, damping_, spring_dt, derived_.kernel,
                  record ? &samples_ : nullptr, force_report_);
+  pairs_evaluated_ += static_cast<std::int64_t>(list_.size());
+  pairs_touching_ += force_report_.touching;
 }
 
 void Simulation::step(const Vec3& next_box, bool record) {
@@ -83,10 +85,11 @@ void Simulation::step(const Vec3& next_box, bool record) {
   MotionReport motion;
   {
     ScopedTimer t(timers_, Section::Integrate);
-    kick_drift(store_, box_, dt, rotation, motion);
+    const Box next(next_box);
+    kick_drift(store_, box_, next, dt, rotation, motion);
+    box_ = next;  // affine: the fractional positions follow the box
   }
-  box_.set_lengths(next_box);  // affine: the fractional positions follow the box
-  std::vector<double> red{max_displacement(store_, box_), motion.max_step,
+  std::vector<double> red{motion.max_displacement, motion.max_step,
                           force_report_.max_overlap_ratio, non_finite_ ? 1.0 : 0.0};
   const std::vector<double> mine = red;
   comm_.max_inplace(red);
@@ -132,8 +135,7 @@ void Simulation::step(const Vec3& next_box, bool record) {
   forces(record, dt);
   {
     ScopedTimer t(timers_, Section::Integrate);
-    kick(store_, dt, rotation);
-    non_finite_ = first_non_finite(store_) >= 0;
+    non_finite_ = kick(store_, dt, rotation) >= 0;
   }
   ++step_;
   time_ += dt;

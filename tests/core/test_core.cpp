@@ -80,7 +80,9 @@ TEST(FixedPoint, WrapMinimumImageAndSlabs) {
     for (unsigned k = 0; k < n; ++k) {
       const std::uint64_t begin = fixed_slab_begin(k, n);
       EXPECT_EQ(fixed_slab(begin, n), k);
-      if (k > 0) EXPECT_EQ(fixed_slab(begin - 1, n), k - 1);
+      if (k > 0) {
+        EXPECT_EQ(fixed_slab(begin - 1, n), k - 1);
+      }
     }
   }
   // Advancing and coming back is exact.

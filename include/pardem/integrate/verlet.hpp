@@ -15,13 +15,18 @@
 namespace pardem {
 
 struct MotionReport {
-  double max_step = 0.0;        // largest |dt vh| this step
+  double max_step = 0.0;          // largest |dt vh| this step
   GlobalId fastest = 0;
+  double max_displacement = 0.0;  // largest distance from pos_ref, measured in box_next
 };
 
-void kick_drift(ParticleStore& s, const Box& box, double dt, bool rotation, MotionReport& report);
-void kick(ParticleStore& s, double dt, bool rotation);
-// Largest displacement of an owned particle since the last rebuild (pos_ref), in the current box.
+// Drift in `box` (the box of this step), then report displacements in `box_next` (the box the
+// particles follow affinely at the end of the step).
+void kick_drift(ParticleStore& s, const Box& box, const Box& box_next, double dt, bool rotation,
+                MotionReport& report);
+// Returns the index of the first owned particle whose new velocity or force is not finite, or -1.
+Index kick(ParticleStore& s, double dt, bool rotation);
+// Largest displacement of an owned particle since the last rebuild (pos_ref), in the given box.
 double max_displacement(const ParticleStore& s, const Box& box);
 // Index of the first owned particle with a non-finite velocity or force, or -1.
 Index first_non_finite(const ParticleStore& s);

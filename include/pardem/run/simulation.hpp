@@ -115,6 +115,7 @@ class Simulation {
   double time_ = 0.0;
   std::int64_t step_ = 0;
   std::int64_t rebuilds_ = 0;
+  std::int64_t pairs_evaluated_ = 0, pairs_touching_ = 0;  // summed over force evaluations (this rank)
 
   std::unique_ptr<Decomposition> dec_;
   std::unique_ptr<Halo> halo_;
