@@ -108,6 +108,7 @@ void Simulation::write_row(size_t phase, double tau, const Vec3& rate, const Glo
 }
 
 void Simulation::write_polar(size_t phase, double tau, const PolarDistribution& p) {
+  last_polar_tau_ = tau;  // on every rank: it decides whether the next (collective) measurement runs
   if (!series_) return;
   ScopedTimer t(timers_, Section::IO);
   auto vec = [](const auto& a) { return std::vector<double>(a.begin(), a.end()); };
@@ -165,9 +166,11 @@ void Simulation::run_phase(size_t index) {
       if (tau >= ps.tau_begin && tau <= ps.tau_end) polar.push_back(tau);
   std::sort(polar.begin(), polar.end());
   size_t next_polar = 0;
-  if (next_polar < polar.size() && polar[next_polar] == ps.tau_begin) {  // the state right now
-    ScopedTimer t(timers_, Section::Analysis);
-    write_polar(index, ps.tau_begin, measure_polar());
+  if (next_polar < polar.size() && polar[next_polar] == ps.tau_begin) {  // the state right now,
+    if (last_polar_tau_ != ps.tau_begin) {  // unless the previous phase ended there and wrote it
+      ScopedTimer t(timers_, Section::Analysis);
+      write_polar(index, ps.tau_begin, measure_polar());
+    }
     ++next_polar;
   }
   const double dt = derived_.dt;

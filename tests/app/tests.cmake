@@ -1,3 +1,6 @@
 add_test(NAME app_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/app/test_cli.sh $<TARGET_FILE:pardem-mpi>
          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/scratch-cli)
 set_tests_properties(app_cli PROPERTIES TIMEOUT 300 PROCESSORS 2)
+add_test(NAME app_quick_job COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/app/test_quick_job.py
+         $<TARGET_FILE:pardem-mpi> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/scratch-quick)
+set_tests_properties(app_quick_job PROPERTIES TIMEOUT 600 PROCESSORS 2)

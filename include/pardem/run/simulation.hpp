@@ -1,6 +1,7 @@
 #pragma once
 // A simulation: the state of every rank (particles, box, pair list) and the step loop, driven
 // through the phases of a job. Nothing else depends on this module.
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -129,6 +130,7 @@ class Simulation {
 
   std::unique_ptr<io::TimeSeriesWriter> series_;
   int polar_index_ = 0;
+  double last_polar_tau_ = NAN;  // tau of the last polar output (no duplicate at a phase boundary)
   double max_inertial_ = 0.0;
   Timers timers_;
   double wall_start_ = 0, wall_last_progress_ = 0;
