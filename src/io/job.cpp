@@ -371,29 +371,29 @@ void check_particles(Context& c, Job& job) {
   const auto gas = std::find_if(job.phases.begin(), job.phases.end(),
                                 [](const PhaseSpec& p) { return p.kind == PhaseKind::Gas; });
   const bool has_gas = gas != job.phases.end();
-  if (!c.given("particles.file")) {
+  if (!c.given("particles.start_from")) {
     if (has_gas && !c.given("particles.count")) {
       c.report(c.locate("particles"), "particles.count",
-               "required key is missing (or give 'file')");
+               "required key is missing (or give 'start_from')");
     }
     if (!has_gas && !job.phases.empty()) {
-      c.report(c.locate("particles"), "particles.file",
+      c.report(c.locate("particles"), "particles.start_from",
                "required key is missing (there is no 'gas' phase to create the particles)");
     }
     return;
   }
   for (const std::string key : {"count", "radius_mean", "polydispersity"}) {
     const std::string path = "particles." + key;
-    if (c.given(path)) c.report(c.locate(path), path, "'" + key + "' and 'file' are exclusive");
+    if (c.given(path)) c.report(c.locate(path), path, "'" + key + "' and 'start_from' are exclusive");
   }
   if (has_gas) {
-    c.report(c.locate("particles.file"), "particles.file",
+    c.report(c.locate("particles.start_from"), "particles.start_from",
              "cannot be combined with the 'gas' phase '" + gas->name + "' (line " +
                  std::to_string(gas->line) + "), which creates the particles");
   }
-  std::filesystem::path f(job.particles.file);
+  std::filesystem::path f(job.particles.start_from);
   if (f.is_relative()) f = std::filesystem::path(job.file).parent_path() / f;
-  job.particles.file = f.lexically_normal().string();
+  job.particles.start_from = f.lexically_normal().string();
 }
 
 // Rules between keys, and the defaults that depend on other keys.

@@ -101,7 +101,7 @@ const std::vector<KeySpec<Job>>& job_keys() {
       // default "run/<name>", set in job.cpp
       {"job", "output", Type::String, kAny, Need::Optional, nullptr,
        [](Job& j, V v) { j.output_dir = v.s; }},
-      // required unless particles.file, checked in job.cpp
+      // required unless particles.start_from, checked in job.cpp
       {"particles", "count", Type::Int, R('[', 2, kInf, ')'), Need::Optional, nullptr,
        [](Job& j, V v) { j.particles.count = v.i; }},
       {"particles", "radius_mean", Type::Float, kPositive, Need::Optional, "1.0",
@@ -113,8 +113,8 @@ const std::vector<KeySpec<Job>>& job_keys() {
       {"particles", "seed", Type::Int, kNonNegative, Need::Optional, "1",
        [](Job& j, V v) { j.particles.seed = static_cast<std::uint64_t>(v.i); }},
       // resolved against the job file's directory in job.cpp
-      {"particles", "file", Type::String, kAny, Need::Optional, nullptr,
-       [](Job& j, V v) { j.particles.file = v.s; }},
+      {"particles", "start_from", Type::String, kAny, Need::Optional, nullptr,
+       [](Job& j, V v) { j.particles.start_from = v.s; }},
       {"box", "aspect", Type::Float3, kPositive, Need::Optional, "[1.0, 1.0, 1.0]",
        [](Job& j, V v) { copy_list(j.box.aspect, v); }},
       {"contact", "kn", Type::Float, kPositive, Need::Required, nullptr,

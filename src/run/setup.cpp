@@ -104,7 +104,7 @@ void Simulation::create_initial_state() {
     mean /= static_cast<double>(all.size());
     for (auto& r : all) r.v -= mean;  // no drift of the whole packing
   } else {
-    io::ParticleSet set = io::read_particle_csv(job_.particles.file);
+    io::ParticleSet set = io::read_particle_csv(job_.particles.start_from);
     L = set.box;
     all = std::move(set.particles);
   }

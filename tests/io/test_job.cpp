@@ -47,7 +47,7 @@ TEST(Job, ValidFileHasEveryValue) {
   EXPECT_EQ(j.particles.polydispersity, 1.5);
   EXPECT_EQ(j.particles.density, 2500.0);
   EXPECT_EQ(j.particles.seed, 42u);
-  EXPECT_EQ(j.particles.file, "");
+  EXPECT_EQ(j.particles.start_from, "");
   EXPECT_EQ(j.box.aspect, (std::array<double, 3>{1, 1, 2.5}));
   EXPECT_EQ(j.contact.kn, 1e5);  // a TOML integer for a float key
   EXPECT_EQ(j.contact.kt, 5e4);
@@ -159,7 +159,7 @@ TEST(Job, MinimalFileGetsDefaults) {
 
 TEST(Job, ParticleFileIsResolvedNextToTheJobFile) {
   const Job j = load_job(fixture("from_file.toml"));
-  EXPECT_EQ(j.particles.file, fixture("packings/dense.csv"));
+  EXPECT_EQ(j.particles.start_from, fixture("packings/dense.csv"));
   EXPECT_EQ(j.phases.size(), 1u);
 }
 
@@ -263,7 +263,7 @@ const BadCase kBadCases[] = {
      "unknown_key.toml:7:1: particles.radius_man: unknown key (did you mean 'radius_mean'?)"},
     {"UnknownKeyListsKnownKeys", "unknown_key_far.toml", {},
      "unknown_key_far.toml:8:1: particles.colour: unknown key (known keys: count, radius_mean, "
-     "polydispersity, density, seed, file)"},
+     "polydispersity, density, seed, start_from)"},
     {"UnknownTable", "unknown_table.toml", {},
      "unknown_table.toml:15:2: neighbours: unknown table (did you mean 'neighbors'?)"},
     {"StringForInt", "type_string_for_int.toml", {},
@@ -315,16 +315,16 @@ const BadCase kBadCases[] = {
     {"GasNotFirst", "gas_not_first.toml", {},
      "gas_not_first.toml:22:8: phase.fill.kind: a 'gas' phase must be the first phase"},
     {"GasAndParticleFile", "gas_with_file.toml", {},
-     "gas_with_file.toml:6:8: particles.file: cannot be combined with the 'gas' phase 'fill' (line "
+     "gas_with_file.toml:6:14: particles.start_from: cannot be combined with the 'gas' phase 'fill' (line "
      "15)"},
     {"NoParticleSource", "no_source.toml", {},
-     "no_source.toml:5: particles.file: required key is missing (there is no 'gas' phase"},
+     "no_source.toml:5: particles.start_from: required key is missing (there is no 'gas' phase"},
     {"NoPhases", "no_phases.toml", {},
      "no_phases.toml: phase: at least one [[phase]] table is required"},
     {"PhaseNotArrayOfTables", "phase_not_array.toml", {},
      "phase_not_array.toml:15: phase: expected an array of tables ([[phase]]), got table"},
     {"CountAndFile", "count_and_file.toml", {},
-     "count_and_file.toml:6:9: particles.count: 'count' and 'file' are exclusive"},
+     "count_and_file.toml:6:9: particles.count: 'count' and 'start_from' are exclusive"},
     {"GridMixesZeroAndNonZero", "bad_grid.toml", {},
      "bad_grid.toml:16:8: decomposition.grid: must be all 0 (automatic) or all >= 1, got "
      "[0, 2, 1]"},

@@ -70,7 +70,7 @@ inline io::Job particle_job(const std::string& dir, const std::string& name, con
   write_file(csv, particle_csv(box, p), comm);
   std::ostringstream s;
   s << "[job]\nname = \"" << name << "\"\noutput = \"" << dir << "/" << name << "-out\"\n"
-    << "[particles]\nfile = \"" << name << ".csv\"\ndensity = 2000.0\n" << body;
+    << "[particles]\nstart_from = \"" << name << ".csv\"\ndensity = 2000.0\n" << body;
   write_file(toml, s.str(), comm);
   return io::load_job(toml, overrides);
 }

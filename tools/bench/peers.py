@@ -304,7 +304,7 @@ def pardem_job_text(scene: Scene, bench_dir: Path) -> str:
         f"# script). Packing: {scene.csv}\n",
         toml_table("job", {"name": "peers-bench"}),
         toml_table("particles", {"density": scene.density,
-                                 "file": os.path.relpath(scene.csv, bench_dir)}),
+                                 "start_from": os.path.relpath(scene.csv, bench_dir)}),
         toml_table("contact", j["contact"]),
         toml_table("damping", j.get("damping", {})),
         toml_table("time", j["time"]),

@@ -46,12 +46,13 @@ struct Job {
   std::string output_dir;  // [job] output, default "run/<name>"
 
   struct Particles {
-    long count = 0;               // N (ignored when file is given)
+    long count = 0;               // N (with a gas phase; not with start_from)
     double radius_mean = 1.0;     // mean of the uniform radius distribution
     double polydispersity = 1.0;  // w = r_max / r_min >= 1
     double density = 0.0;
     std::uint64_t seed = 1;
-    std::string file;             // CSV with explicit particles (and "# box Lx Ly Lz" line)
+    std::string start_from;       // starting state: a pardem-mpi checkpoint (.h5), a CSV particle
+                                  // file or a LAMMPS data file (resolved next to the job file)
   } particles;
 
   struct Box {
