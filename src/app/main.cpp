@@ -14,7 +14,7 @@
 namespace {
 
 const char* kUsage =
-    "usage: pardem-mpi JOB [--output DIR] [--set key.path=value ...] [--check]\n"
+    "usage: pardem-mpi JOB [--output DIR] [--set key.path=value ...] [--restart FILE] [--check]\n"
     "\n"
     "Runs the DEM job described by the TOML file JOB on the ranks of mpirun, e.g.\n"
     "  mpirun -np 2 pardem-mpi jobs/uniaxial.toml\n"
@@ -24,16 +24,19 @@ const char* kUsage =
     "  --set key.path=value override a job key, value in TOML syntax (repeatable), e.g.\n"
     "                       --set contact.mu=0.01 --set phase.load.period=2000\n"
     "                       --set job.name=test --set output.polar_tau=[0,0.5]\n"
+    "  --restart FILE       continue the run of JOB from its checkpoint FILE (any rank count);\n"
+    "                       the time series in the output directory is continued\n"
     "  --check              validate the job, print the derived quantities (N, box, tc, e_n,\n"
     "                       dt, steps per phase, decomposition for this rank count) and exit\n"
     "  --help               this text;  --version  the version\n"
     "\n"
     "exit status: 0 done, 1 runtime error, 2 bad job file or command line (nothing written),\n"
-    "3 numerical blow-up (diagnosis printed), 4 unreadable particle/checkpoint file.\n"
+    "3 numerical blow-up (diagnosis printed), 4 unreadable particle/checkpoint file,\n"
+    "75 stopped by SIGTERM/SIGUSR1 after writing a checkpoint (continue with --restart).\n"
     "Job keys: docs/job-file.md. Output files: docs/output-files.md.\n";
 
 struct Args {
-  std::string job, output;
+  std::string job, output, restart;
   std::vector<std::string> sets;
   bool check = false, help = false, version = false;
 };
@@ -51,6 +54,8 @@ Args parse(int argc, char** argv) {
     else if (s == "--check") a.check = true;
     else if (s == "--output") a.output = value("--output");
     else if (s == "--set") a.sets.push_back(value("--set"));
+    else if (s == "--restart") a.restart = value("--restart");
+    else if (s.rfind("--restart=", 0) == 0) a.restart = s.substr(10);
     else if (s.rfind("--set=", 0) == 0) a.sets.push_back(s.substr(6));
     else if (s.rfind("--output=", 0) == 0) a.output = s.substr(9);
     else if (s.rfind("-", 0) == 0) throw pardem::JobError("command line: unknown option '" + s + "' (see --help)");
@@ -78,6 +83,7 @@ int main(int argc, char** argv) {
       pardem::io::Job job = pardem::io::load_job(args.job, args.sets);
       pardem::RunOptions opt;
       opt.output_dir = args.output;
+      opt.restart = args.restart;
       pardem::Simulation sim(comm, std::move(job), opt);
       if (args.check) {
         for (const auto& line : sim.describe()) pardem::log_info(line);

@@ -1,6 +1,9 @@
 #include "pardem/io/particle_file.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <set>
@@ -37,7 +40,51 @@ double number(const std::string& path, int line, const std::string& col, const s
   return v;
 }
 
+// Lower-case extension of the file name ("" if none).
+std::string extension_of(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  const std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
+  const auto dot = name.find_last_of('.');
+  std::string ext = dot == std::string::npos ? "" : name.substr(dot + 1);
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+// True if, after the title line, the first line with more than a comment is "<int> atoms": a
+// LAMMPS data file whatever its name.
+bool looks_like_lammps(std::istream& in) {
+  std::string line;
+  std::getline(in, line);  // the title, whatever it says
+  for (int k = 0; k < 64 && std::getline(in, line); ++k) {
+    std::istringstream ss(line.substr(0, line.find('#')));
+    std::string count, word, more;
+    if (!(ss >> count)) continue;
+    const bool integer = std::all_of(count.begin(), count.end(), [](unsigned char c) { return std::isdigit(c); });
+    return integer && ss >> word && word == "atoms" && !(ss >> more);
+  }
+  return false;
+}
+
 }  // namespace
+
+ParticleSet read_particle_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open particle file", kExitCheckpoint);
+  char head[8] = {};
+  in.read(head, sizeof head);
+  if (in.gcount() == 8 && std::memcmp(head, "\x89HDF\r\n\x1a\n", 8) == 0)
+    throw Error(path + " is an HDF5 file: pardem-mpi checkpoints are read by the checkpoint reader",
+                kExitCheckpoint);
+  const std::string ext = extension_of(path);
+  if (ext == "csv") return read_particle_csv(path);
+  if (ext == "data" || ext == "lmp" || ext == "lammps") return read_lammps_data(path);
+  in.clear();
+  in.seekg(0);
+  if (looks_like_lammps(in)) return read_lammps_data(path);
+  throw Error(path + ": unknown particle file format; supported are CSV particle files (.csv) and LAMMPS data "
+                     "files with atom_style sphere (.data, .lmp, .lammps, or a title line followed by 'N atoms')",
+              kExitCheckpoint);
+}
 
 ParticleSet read_particle_csv(const std::string& path) {
   std::ifstream in(path);

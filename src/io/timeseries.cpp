@@ -1,5 +1,8 @@
 #include "pardem/io/timeseries.hpp"
 
+#include <cstdio>
+#include <string>
+
 #include "pardem/core/error.hpp"
 
 namespace pardem::io {
@@ -29,8 +32,10 @@ void double_attribute(hid_t obj, const std::string& name, double value) {
 }
 }  // namespace
 
-TimeSeriesWriter::TimeSeriesWriter(const std::string& path, std::vector<Column> columns)
+TimeSeriesWriter::TimeSeriesWriter(const std::string& path, std::vector<Column> columns, bool append,
+                                   std::int64_t step)
     : path_(path), columns_(std::move(columns)) {
+  if (append && reopen(step)) return;
   file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   if (file_ < 0) throw Error("cannot create time-series file " + path);
   for (const Column& c : columns_) {
@@ -47,6 +52,57 @@ TimeSeriesWriter::TimeSeriesWriter(const std::string& path, std::vector<Column> 
     H5Pclose(plist);
     H5Sclose(space);
   }
+}
+
+// An existing file of the same columns: cut it after `step` (rows and polar groups a stopped run
+// wrote after its last checkpoint) and continue. False if there is no usable file.
+bool TimeSeriesWriter::reopen(std::int64_t step) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  FILE* probe = std::fopen(path_.c_str(), "rb");
+  if (!probe) return false;
+  std::fclose(probe);
+  file_ = H5Fopen(path_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  if (file_ < 0) throw Error("cannot continue the time series " + path_ + ": not a readable HDF5 file");
+  for (const Column& c : columns_) {
+    hid_t d = H5Lexists(file_, c.name.c_str(), H5P_DEFAULT) > 0 ? H5Dopen2(file_, c.name.c_str(), H5P_DEFAULT) : -1;
+    if (d < 0) throw Error("cannot continue the time series " + path_ + ": dataset '" + c.name + "' is missing");
+    dsets_.push_back(d);
+  }
+  hid_t space = H5Dget_space(dsets_[0]);
+  hsize_t n = 0;
+  H5Sget_simple_extent_dims(space, &n, nullptr);
+  H5Sclose(space);
+  std::vector<std::int64_t> steps(n);
+  if (n > 0) check(H5Dread(dsets_[0], H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, steps.data()), "read step");
+  hsize_t keep = 0;
+  while (keep < n && steps[keep] <= step) ++keep;
+  for (size_t k = 0; k < columns_.size(); ++k) {
+    hsize_t dims[3] = {keep, 3, 3};
+    check(H5Dset_extent(dsets_[k], dims), "truncate " + columns_[k].name);
+  }
+  rows_ = static_cast<std::int64_t>(keep);
+  if (H5Lexists(file_, "polar", H5P_DEFAULT) > 0) {
+    hid_t g = H5Gopen2(file_, "polar", H5P_DEFAULT);
+    H5G_info_t info;
+    H5Gget_info(g, &info);
+    std::vector<std::string> late;
+    for (hsize_t i = 0; i < info.nlinks; ++i) {
+      char name[64] = {0};
+      H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, i, name, sizeof name, H5P_DEFAULT);
+      hid_t sub = H5Gopen2(g, name, H5P_DEFAULT);
+      double s = 0;
+      hid_t a = H5Aopen(sub, "step", H5P_DEFAULT);
+      H5Aread(a, H5T_NATIVE_DOUBLE, &s);
+      H5Aclose(a);
+      H5Gclose(sub);
+      if (s > static_cast<double>(step)) late.push_back(name);
+      else ++polar_groups_;
+    }
+    for (const std::string& name : late) H5Ldelete(g, name.c_str(), H5P_DEFAULT);
+    H5Gclose(g);
+  }
+  H5Fflush(file_, H5F_SCOPE_GLOBAL);
+  return true;
 }
 
 TimeSeriesWriter::~TimeSeriesWriter() {

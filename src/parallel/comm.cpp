@@ -81,4 +81,28 @@ std::vector<char> Comm::gather_bytes(const std::vector<char>& mine) const {
   return all;
 }
 
+std::vector<char> Comm::alltoall_bytes(const std::vector<std::vector<char>>& send) const {
+  std::vector<int> scount(static_cast<size_t>(size_)), rcount(scount.size()), sdisp(scount.size()),
+      rdisp(scount.size());
+  std::vector<char> sbuf;
+  for (int r = 0; r < size_; ++r) {
+    sdisp[r] = static_cast<int>(sbuf.size());
+    scount[r] = static_cast<int>(send[r].size());
+    sbuf.insert(sbuf.end(), send[r].begin(), send[r].end());
+  }
+  MPI_Alltoall(scount.data(), 1, MPI_INT, rcount.data(), 1, MPI_INT, comm_);
+  int total = 0;
+  for (int r = 0; r < size_; ++r) { rdisp[r] = total; total += rcount[r]; }
+  std::vector<char> rbuf(static_cast<size_t>(total));
+  MPI_Alltoallv(sbuf.data(), scount.data(), sdisp.data(), MPI_BYTE, rbuf.data(), rcount.data(),
+                rdisp.data(), MPI_BYTE, comm_);
+  return rbuf;
+}
+
+std::int64_t Comm::exscan(std::int64_t x) const {
+  std::int64_t r = 0;
+  MPI_Exscan(&x, &r, 1, MPI_INT64_T, MPI_SUM, comm_);
+  return rank_ == 0 ? 0 : r;
+}
+
 }  // namespace pardem

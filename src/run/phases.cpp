@@ -8,6 +8,7 @@
 #include "pardem/core/error.hpp"
 #include "pardem/core/log.hpp"
 #include "pardem/io/particle_file.hpp"
+#include "signals.hpp"
 #include "pardem/run/simulation.hpp"
 
 namespace pardem {
@@ -118,6 +119,25 @@ void Simulation::write_polar(size_t phase, double tau, const PolarDistribution& 
                         {"mean_fn", vec(p.mean_fn)}, {"mean_mobilization", vec(p.mean_mobilization)}});
 }
 
+void Simulation::open_time_series() {
+  if (!opt_.write_files || !job_.output.timeseries) return;
+  const std::string path = output_dir() + "/timeseries.h5";
+  if (comm_.root()) {
+    // A restart continues the file it left (rows after its step are dropped); otherwise a new one.
+    series_ = std::make_unique<io::TimeSeriesWriter>(path, columns(), resuming_, step_);
+    if (!resuming_ || series_->rows() == 0) {
+      series_->write_attribute("job_text", job_.text);
+      series_->write_attribute("job_file", job_.file);
+      series_->write_attribute("version", PARDEM_VERSION);
+      series_->write_attribute("dt", derived_.dt);
+      series_->write_attribute("tc_min", derived_.tc_min);
+      series_->write_attribute("ranks", double(comm_.size()));
+    }
+    polar_index_ = series_->polar_groups();
+  }
+  MPI_Bcast(&polar_index_, 1, MPI_INT, 0, comm_.raw());
+}
+
 void Simulation::run() {
   const std::string dir = output_dir();
   if (opt_.write_files && comm_.root()) {
@@ -125,45 +145,57 @@ void Simulation::run() {
     std::filesystem::create_directories(dir, ec);
     if (ec) throw Error("cannot create output directory " + dir + ": " + ec.message());
   }
-  if (opt_.write_files && comm_.root() && job_.output.timeseries) {
-    series_ = std::make_unique<io::TimeSeriesWriter>(dir + "/timeseries.h5", columns());
-    series_->write_attribute("job_text", job_.text);
-    series_->write_attribute("job_file", job_.file);
-    series_->write_attribute("version", PARDEM_VERSION);
-    series_->write_attribute("dt", derived_.dt);
-    series_->write_attribute("tc_min", derived_.tc_min);
-    series_->write_attribute("ranks", double(comm_.size()));
-  }
+  open_time_series();
+  if (job_.checkpoint.on_signal) install_stop_signals();
   total_steps_planned_ = 0;
-  for (const auto& p : plan_) total_steps_planned_ += p.steps;
-  if (!opt_.quiet)
+  for (size_t k = resume_phase_; k < plan_.size(); ++k) total_steps_planned_ += plan_[k].steps;
+  total_steps_planned_ += steps_done_ - (resuming_ ? resume_step_ : 0);
+  if (!opt_.quiet) {
     for (const auto& line : describe()) log_info(line);
-  wall_start_ = wall_last_progress_ = wall_seconds();
+    if (from_checkpoint_)
+      log_info(format("%s %s: %lld particles, %s, read in %.3f s", resuming_ ? "restart from" : "start from",
+                      resuming_ ? opt_.restart.c_str() : job_.particles.start_from.c_str(),
+                      static_cast<long long>(total_particles_),
+                      resuming_ ? format("phase %zu '%s' step %lld", resume_phase_,
+                                         resume_phase_ < plan_.size() ? plan_[resume_phase_].spec.name.c_str() : "(done)",
+                                         static_cast<long long>(resume_step_)).c_str()
+                                : "the job's first phase",
+                      last_read_.seconds));
+  }
+  wall_start_ = wall_last_progress_ = wall_last_checkpoint_ = wall_seconds();
   progress_step_ = step_;
-  {
+  steps_at_start_ = steps_done_;
+  if (!resuming_) {  // a restart continues a time series that already has this row
     ScopedTimer t(timers_, Section::Analysis);
+    if (from_checkpoint_) measure_without_advancing();
     const GlobalQuantities g = measure();
     write_row(0, NAN, Vec3::Zero(), g);
   }
-  for (size_t k = 0; k < plan_.size(); ++k) run_phase(k);
+  for (size_t k = resume_phase_; k < plan_.size(); ++k) run_phase(k, k == resume_phase_ ? resume_step_ : 0);
   final_report();
 }
 
-void Simulation::run_phase(size_t index) {
+void Simulation::run_phase(size_t index, std::int64_t first_step) {
   const PhasePlan& p = plan_[index];
   const io::PhaseSpec& ps = p.spec;
   const bool deform = ps.kind == io::PhaseKind::Deform;
   const long every = ps.output_every > 0 ? ps.output_every : job_.output.every;
-  const Vec3 L0 = box_.lengths();
+  if (first_step == 0) phase_box_ = box_.lengths();
+  const Vec3 L0 = phase_box_;
   CosineCycle cycle = p.cycle;
   if (deform) {
-    if (ps.tau_begin == 0.0) strain_reference_ = L0;  // the element test starts here
+    if (ps.tau_begin == 0.0 && first_step == 0) {  // the element test starts here
+      strain_reference_ = L0;
+      has_reference_ = true;
+    }
     cycle.L0 = strain_reference_;
   }
-  std::vector<double> polar;  // requested tau values this phase reaches, ascending
+  const double dt = derived_.dt;
+  auto tau_at = [&](std::int64_t kk) { return std::min(ps.tau_begin + static_cast<double>(kk) * dt / ps.period, ps.tau_end); };
+  std::vector<double> polar;  // requested tau values this phase has still to reach, ascending
   if (deform)
     for (double tau : job_.output.polar_tau)
-      if (tau >= ps.tau_begin && tau <= ps.tau_end) polar.push_back(tau);
+      if (tau >= ps.tau_begin && tau <= ps.tau_end && (first_step == 0 || tau > tau_at(first_step))) polar.push_back(tau);
   std::sort(polar.begin(), polar.end());
   size_t next_polar = 0;
   if (next_polar < polar.size() && polar[next_polar] == ps.tau_begin) {  // the state right now,
@@ -173,9 +205,8 @@ void Simulation::run_phase(size_t index) {
     }
     ++next_polar;
   }
-  const double dt = derived_.dt;
   bool criteria_met = false;
-  std::int64_t k = 0;
+  std::int64_t k = first_step;
   for (; k < p.steps; ++k) {
     const std::int64_t kk = k + 1;
     const double t = static_cast<double>(kk) * dt;
@@ -191,14 +222,15 @@ void Simulation::run_phase(size_t index) {
         strain_rate_ = half_cosine_rate(L0, p.box_end, t, ps.duration);
         break;
       case io::PhaseKind::Deform:
-        tau = std::min(ps.tau_begin + t / ps.period, ps.tau_end);
+        tau = tau_at(kk);
         L = cycle.lengths(tau);
         strain_rate_ = cycle.strain_rate(tau);
         break;
     }
     const bool row = kk % every == 0 || kk == p.steps;
     const bool polar_due = next_polar < polar.size() && tau >= polar[next_polar];
-    step(L, row || polar_due);
+    const bool snapshot = job_.output.snapshot_every > 0 && (step_ + 1) % job_.output.snapshot_every == 0;
+    step(L, row || polar_due || snapshot);
     ++steps_done_;
     if (row || polar_due) {
       ScopedTimer timer(timers_, Section::Analysis);
@@ -220,20 +252,39 @@ void Simulation::run_phase(size_t index) {
         ++next_polar;
       }
     }
+    if (snapshot) write_snapshot();
     progress(index, kk, p.steps, tau, false);
     if (criteria_met) break;
+    const bool periodic = (job_.checkpoint.every_steps > 0 && step_ % job_.checkpoint.every_steps == 0) ||
+                          wall_checkpoint_due_;
+    if (kk < p.steps && (periodic || stop_requested_))
+      periodic_checkpoint(index, kk, stop_requested_ ? "signal" : "periodic");
+    if (stop_requested_ && kk < p.steps) break;
   }
+  const bool finished = criteria_met || k >= p.steps;
   if (ps.kind == io::PhaseKind::Relax && (ps.kinetic_ratio > 0 || ps.unbalanced_force > 0) &&
-      !criteria_met && !opt_.quiet)
+      !criteria_met && finished && !opt_.quiet)
     log_info(format("phase %s: reached its duration before the relaxation criteria", ps.name.c_str()));
+  strain_rate_ = Vec3::Zero();
+  if (!finished) throw_interrupted();  // a signal arrived: the checkpoint is written
   // Steps a relax phase did not need no longer count towards the ETA.
   total_steps_planned_ -= p.steps - std::min<std::int64_t>(k + 1, p.steps);
-  strain_rate_ = Vec3::Zero();
   progress(index, std::min<std::int64_t>(k + 1, p.steps), p.steps, NAN, true);
   if (opt_.write_files && job_.output.particle_files) {
     ScopedTimer t(timers_, Section::IO);
     write_particles(output_dir() + "/particles-" + ps.name + ".csv");
   }
+  if (opt_.write_files && job_.checkpoint.at_phase_end) {
+    const std::string path = output_dir() + "/checkpoint-" + ps.name + ".h5";
+    write_checkpoint(path, index + 1, 0);
+    if (!opt_.quiet)
+      log_info(format("checkpoint %s (%.1f MB, %.3f s)", path.c_str(), last_write_.bytes / 1e6, last_write_.seconds));
+  } else if (job_.checkpoint.every_steps > 0 && step_ % job_.checkpoint.every_steps == 0) {
+    periodic_checkpoint(index + 1, 0, "periodic");
+  } else if (stop_requested_ || wall_checkpoint_due_) {
+    periodic_checkpoint(index + 1, 0, stop_requested_ ? "signal" : "periodic");
+  }
+  if (stop_requested_) throw_interrupted();
 }
 
 std::string Simulation::output_dir() const {
@@ -281,13 +332,14 @@ void Simulation::final_report() {
   const std::int64_t ghosts = comm_.sum(static_cast<std::int64_t>(store_.n_ghost()));
   const std::int64_t pairs = comm_.sum(pairs_evaluated_), touching = comm_.sum(pairs_touching_);
   if (opt_.quiet) return;
+  const std::int64_t steps = steps_done_ - steps_at_start_;  // by this process (a restart continues)
   log_info(format("done: %lld steps in %.3f s wall, %.4g particle-steps/s (%.4g per rank), "
                   "%lld rebuilds, %lld ghosts, max inertial number in deform phases %.3g",
-                  static_cast<long long>(steps_done_), wall, steps_done_ * double(total_particles_) / wall,
-                  steps_done_ * double(total_particles_) / wall / comm_.size(),
+                  static_cast<long long>(steps), wall, steps * double(total_particles_) / wall,
+                  steps * double(total_particles_) / wall / comm_.size(),
                   static_cast<long long>(rebuilds_), static_cast<long long>(ghosts), max_inertial_));
   log_info(format("pair list: %.3g entries per particle per step, %.1f %% of them touching "
-                  "(skin %.4g)", double(pairs) / std::max<double>(1.0, double(steps_done_ + 1)) / total_particles_,
+                  "(skin %.4g)", double(pairs) / std::max<double>(1.0, double(steps + 1)) / total_particles_,
                   100.0 * touching / std::max<double>(1.0, double(pairs)), job_.neighbors.skin));
   std::string line = "time (s, rank 0 / max over ranks):";
   for (int s = 0; s < static_cast<int>(Section::Count); ++s)

@@ -17,118 +17,10 @@ constexpr double kPi = 3.14159265358979323846;
 
 double sphere_volume(double a) { return 4.0 / 3.0 * kPi * a * a * a; }
 
-// Random sequential addition of non-overlapping spheres in a periodic box (identical on every
-// rank: the same seed gives the same sequence).
-void place_randomly(std::vector<io::ParticleRecord>& p, const Vec3& L, Random& rng) {
-  const double rmax = std::max_element(p.begin(), p.end(), [](auto& a, auto& b) {
-                        return a.radius < b.radius;
-                      })->radius;
-  int nc[3];
-  for (int a = 0; a < 3; ++a) nc[a] = std::max(1, static_cast<int>(L[a] / (2.0 * rmax)));
-  std::vector<std::vector<int>> cells(static_cast<size_t>(nc[0]) * nc[1] * nc[2]);
-  auto cell_of = [&](const Vec3& x, int c[3]) {
-    for (int a = 0; a < 3; ++a) c[a] = std::min(nc[a] - 1, static_cast<int>(x[a] / L[a] * nc[a]));
-  };
-  // Largest first: RSA of a polydisperse set jams much later that way.
-  std::vector<size_t> order(p.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return p[a].radius > p[b].radius; });
-  for (size_t idx : order) {
-    bool placed = false;
-    for (int attempt = 0; attempt < 100000 && !placed; ++attempt) {
-      const Vec3 x(rng.uniform() * L[0], rng.uniform() * L[1], rng.uniform() * L[2]);
-      int c[3];
-      cell_of(x, c);
-      bool ok = true;  // (grids under 3 cells revisit cells: harmless, the test is the same)
-      for (int dz = -1; dz <= 1 && ok; ++dz)
-        for (int dy = -1; dy <= 1 && ok; ++dy)
-          for (int dx = -1; dx <= 1 && ok; ++dx) {
-            const int q[3] = {(c[0] + dx + nc[0]) % nc[0], (c[1] + dy + nc[1]) % nc[1], (c[2] + dz + nc[2]) % nc[2]};
-            for (int j : cells[q[0] + nc[0] * (q[1] + nc[1] * q[2])]) {
-              Vec3 d = x - p[j].x;
-              for (int a = 0; a < 3; ++a) d[a] -= L[a] * std::round(d[a] / L[a]);
-              const double R = p[idx].radius + p[j].radius;
-              if (d.squaredNorm() < R * R) { ok = false; break; }
-            }
-          }
-      if (!ok) continue;
-      p[idx].x = x;
-      cells[c[0] + nc[0] * (c[1] + nc[1] * c[2])].push_back(static_cast<int>(idx));
-      placed = true;
-    }
-    if (!placed) {
-      throw JobError(format("gas phase: could not place particle %zu of %zu without overlap; lower "
-                            "the gas volume_fraction", idx + 1, p.size()));
-    }
-  }
-}
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
-void Simulation::create_initial_state() {
-  std::vector<io::ParticleRecord> all;
-  Vec3 L;
-  const bool gas = !job_.phases.empty() && job_.phases[0].kind == io::PhaseKind::Gas;
-  Random rng(job_.particles.seed);
-  if (gas) {
-    const auto& ps = job_.particles;
-    const double w = ps.polydispersity;
-    const double rmin = 2.0 * ps.radius_mean / (1.0 + w), rmax = w * rmin;
-    all.resize(static_cast<size_t>(ps.count));
-    double vp = 0.0;
-    for (auto& r : all) {
-      r.radius = w > 1.0 ? rng.uniform(rmin, rmax) : ps.radius_mean;
-      vp += sphere_volume(r.radius);
-    }
-    const Vec3 a(job_.box.aspect[0], job_.box.aspect[1], job_.box.aspect[2]);
-    const double scale = std::cbrt(vp / job_.phases[0].volume_fraction / (a[0] * a[1] * a[2]));
-    L = a * scale;
-    place_randomly(all, L, rng);
-    // Ids in spatial (Morton) order: memory order then follows space, for cache locality.
-    std::vector<std::pair<std::uint64_t, size_t>> code(all.size());
-    const Box b(L);
-    for (size_t i = 0; i < all.size(); ++i) code[i] = {spatial_key(b.fixed(all[i].x), 0), i};
-    std::stable_sort(code.begin(), code.end());
-    std::vector<io::ParticleRecord> sorted(all.size());
-    for (size_t k = 0; k < all.size(); ++k) {
-      sorted[k] = all[code[k].second];
-      sorted[k].id = static_cast<GlobalId>(k);
-    }
-    all.swap(sorted);
-    const double sigma = job_.phases[0].velocity / std::sqrt(3.0);
-    Vec3 mean = Vec3::Zero();
-    for (auto& r : all) {
-      r.v = Vec3(rng.normal(), rng.normal(), rng.normal()) * sigma;
-      mean += r.v;
-    }
-    mean /= static_cast<double>(all.size());
-    for (auto& r : all) r.v -= mean;  // no drift of the whole packing
-  } else {
-    io::ParticleSet set = io::read_particle_csv(job_.particles.start_from);
-    L = set.box;
-    all = std::move(set.particles);
-  }
-  box_ = Box(L);
-  box_ref_ = box_;
-  strain_reference_ = L;
-
-  // Derived physics from the actual radii.
-  double rmin = INFINITY, rmax = 0.0, rsum = 0.0;
-  for (const auto& r : all) {
-    rmin = std::min(rmin, r.radius);
-    rmax = std::max(rmax, r.radius);
-    rsum += r.radius;
-  }
-  derived_.r_min = rmin;
-  derived_.r_max = rmax;
-  derived_.r_mean = rsum / static_cast<double>(all.size());
-  double vp = 0.0;
-  for (const auto& r : all) vp += sphere_volume(r.radius);
-  total_particles_ = static_cast<std::int64_t>(all.size());
-  initial_volume_fraction_ = vp / box_.volume();
-  check_physics();
-  plan_phases();
-
+void Simulation::setup_decomposition() {
   // Decomposition: the smallest box of the whole job decides.
   Vec3 Lmin = box_.lengths();
   for (const auto& p : plan_) Lmin = Lmin.cwiseMin(p.box_min);
@@ -158,25 +50,6 @@ void Simulation::create_initial_state() {
   dec_ = std::make_unique<CartesianDecomposition>(comm_.rank(), dims);
   halo_ = std::make_unique<Halo>(comm_, *dec_);
 
-  // Keep the particles this rank owns.
-  for (const auto& r : all) {
-    const FixedPos p = box_.fixed(r.x);
-    if (dec_->owner(p) != comm_.rank()) continue;
-    const Index i = store_.size();
-    store_.resize(i + 1);
-    store_.n_owned = i + 1;
-    store_.gid[i] = r.id;
-    store_.pos[i] = p;
-    store_.pos_ref[i] = p;
-    store_.radius[i] = r.radius;
-    store_.mass[i] = job_.particles.density * sphere_volume(r.radius);
-    store_.inertia[i] = 0.4 * store_.mass[i] * r.radius * r.radius;
-    store_.inv_mass[i] = 1.0 / store_.mass[i];
-    store_.inv_inertia[i] = 1.0 / store_.inertia[i];
-    store_.v[i] = store_.vh[i] = store_.vp[i] = r.v;
-    store_.w[i] = store_.wh[i] = store_.wp[i] = r.w;
-    store_.f[i] = store_.t[i] = Vec3::Zero();
-  }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -227,15 +100,23 @@ void Simulation::check_physics() {
 }
 
 // ---------------------------------------------------------------------------------------------
+// The boxes and step counts of the phases. A restart plans from the box at which its phase began
+// (not from the current box): the same numbers, so the same path, bit for bit. Phases before it
+// are done and get no steps.
 void Simulation::plan_phases() {
-  Vec3 L = box_.lengths();
-  bool have_reference = false;
-  Vec3 reference = L;
+  Vec3 L = phase_box_;
+  bool have_reference = has_reference_;
+  Vec3 reference = strain_reference_;
   plan_.clear();
   for (size_t k = 0; k < job_.phases.size(); ++k) {
     const io::PhaseSpec& ps = job_.phases[k];
     PhasePlan p;
     p.spec = ps;
+    if (k < resume_phase_) {
+      p.box_begin = p.box_end = p.box_min = box_.lengths();
+      plan_.push_back(p);
+      continue;
+    }
     p.box_begin = L;
     switch (ps.kind) {
       case io::PhaseKind::Gas:
@@ -245,13 +126,13 @@ void Simulation::plan_phases() {
         break;
       case io::PhaseKind::Isotropic: {
         // The volume fraction scales as 1/V: the current one is known from the initial plan.
-        const double v_now = initial_volume_fraction_ * box_.volume() / (L[0] * L[1] * L[2]);
+        const double v_now = particle_volume_ / (L[0] * L[1] * L[2]);
         p.box_end = L * std::cbrt(v_now / ps.volume_fraction);
         p.steps = static_cast<std::int64_t>(std::ceil(ps.duration / derived_.dt - 1e-9));
         break;
       }
       case io::PhaseKind::Deform: {
-        if (ps.tau_begin == 0.0) {
+        if (ps.tau_begin == 0.0 && !(k == resume_phase_ && resuming_ && resume_step_ > 0)) {
           reference = L;
           have_reference = true;
         } else if (!have_reference) {
@@ -265,7 +146,7 @@ void Simulation::plan_phases() {
         Vec3 wgt(ps.direction[0], ps.direction[1], ps.direction[2]);
         double amp = ps.strain_amplitude;
         if (ps.volume_fraction_max > 0) {
-          const double v0 = initial_volume_fraction_ * box_.volume() / reference.prod();
+          const double v0 = particle_volume_ / reference.prod();
           if (!(ps.volume_fraction_max > v0)) {
             throw JobError(format("%s: volume_fraction_max = %g must exceed the volume fraction "
                                   "at tau = 0 (%.4g)",
@@ -301,7 +182,7 @@ std::vector<std::string> Simulation::describe() const {
                        "box %.5g x %.5g x %.5g, volume fraction %.4f",
                        static_cast<long long>(total_particles_), d.r_min, d.r_max, d.r_mean,
                        job_.particles.density, box_.length(0), box_.length(1), box_.length(2),
-                       initial_volume_fraction_));
+                       particle_volume_ / box_.volume()));
   out.push_back(format("contact: kn %.6g, kt %.6g, gamma_n %.6g, gamma_t %.6g, mu %.6g; "
                        "background damping %.6g (translation), %.6g (rotation)",
                        law_.kn, law_.kt, law_.gamma_n, law_.gamma_t, law_.mu,

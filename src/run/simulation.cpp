@@ -10,6 +10,7 @@
 #include "pardem/core/error.hpp"
 #include "pardem/core/log.hpp"
 #include "pardem/integrate/verlet.hpp"
+#include "signals.hpp"
 
 namespace pardem {
 
@@ -18,15 +19,20 @@ Simulation::Simulation(const Comm& comm, io::Job job, RunOptions options)
   log_set_rank(comm_.rank());
   wall_start_ = wall_last_progress_ = wall_seconds();
   create_initial_state();
-  rebuild(true);
-  evaluate_forces(true);  // forces at t = 0 start the integrator; recorded for the first row
+  // A checkpoint brings the keys, reference positions and forces of its step: reusing them (not
+  // recomputing) is what makes a restart continue bit for bit.
+  rebuild(!from_checkpoint_);
+  if (!from_checkpoint_) evaluate_forces(true);  // forces at t = 0 start the integrator
 }
 
 Simulation::~Simulation() = default;
 
 void Simulation::rebuild(bool new_keys) {
-  records_.clear();
-  extract_history(list_, store_, records_);
+  if (!records_pending_) {  // (after a checkpoint was read, records_ already holds its contacts)
+    records_.clear();
+    extract_history(list_, store_, records_);
+  }
+  records_pending_ = false;
   store_.drop_ghosts();
   {
     ScopedTimer t(timers_, Section::Halo);
@@ -89,11 +95,18 @@ void Simulation::step(const Vec3& next_box, bool record) {
     kick_drift(store_, box_, next, dt, rotation, motion);
     box_ = next;  // affine: the fractional positions follow the box
   }
+  // One reduction decides everything global: rebuild, blow-up, signal (any rank), and a wall-time
+  // checkpoint (rank 0's clock).
+  const bool wall_due = comm_.root() && job_.checkpoint.every_minutes > 0 &&
+                        wall_seconds() - wall_last_checkpoint_ >= 60.0 * job_.checkpoint.every_minutes;
   std::vector<double> red{motion.max_displacement, motion.max_step,
-                          force_report_.max_overlap_ratio, non_finite_ ? 1.0 : 0.0};
+                          force_report_.max_overlap_ratio, non_finite_ ? 1.0 : 0.0,
+                          signal_pending() ? 1.0 : 0.0, wall_due ? 1.0 : 0.0};
   const std::vector<double> mine = red;
   comm_.max_inplace(red);
 
+  stop_requested_ = red[4] > 0;
+  wall_checkpoint_due_ = red[5] > 0;
   const double skin = job_.neighbors.skin;
   if (red[3] > 0) {
     std::string msg;

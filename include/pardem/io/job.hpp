@@ -87,7 +87,16 @@ struct Job {
     double progress_seconds = 10.0;    // wall seconds between progress lines (0 = off)
     bool timeseries = true;
     bool particle_files = false;       // particles-<phase>.csv at the end of every phase
+    long snapshot_every = 0;           // steps between particle snapshots (HDF5 + XDMF; 0 = off)
   } output;
+
+  struct Checkpoint {
+    bool at_phase_end = true;   // checkpoint-<phase>.h5 when each phase ends
+    long every_steps = 0;       // checkpoint-step<N>.h5 every so many steps (0 = off)
+    double every_minutes = 0;   // ... and every so many minutes of wall time (0 = off)
+    long keep = 2;              // periodic checkpoints kept (the newest)
+    bool on_signal = true;      // SIGTERM / SIGUSR1: finish the step, checkpoint, exit 75
+  } checkpoint;
 
   struct Safety {
     double max_overlap = 0.6;  // stop if delta / min(a_i, a_j) exceeds this (the paper's

@@ -20,8 +20,11 @@ struct Column {
 
 class TimeSeriesWriter {
  public:
-  // Creates (truncates) the file on rank 0 of the job; other ranks never construct one.
-  TimeSeriesWriter(const std::string& path, std::vector<Column> columns);
+  // Creates (truncates) the file on rank 0 of the job; other ranks never construct one. With
+  // `append` and an existing file (a restart), keeps its rows and polar groups up to `step` and
+  // continues after them.
+  TimeSeriesWriter(const std::string& path, std::vector<Column> columns, bool append = false,
+                   std::int64_t step = 0);
   ~TimeSeriesWriter();
   TimeSeriesWriter(const TimeSeriesWriter&) = delete;
   TimeSeriesWriter& operator=(const TimeSeriesWriter&) = delete;
@@ -35,6 +38,7 @@ class TimeSeriesWriter {
                    const std::vector<std::pair<std::string, std::vector<double>>>& datasets);
   const std::string& path() const { return path_; }
   std::int64_t rows() const { return rows_; }
+  int polar_groups() const { return polar_groups_; }
 
  private:
   std::string path_;
@@ -42,6 +46,8 @@ class TimeSeriesWriter {
   hid_t file_ = -1;
   std::vector<hid_t> dsets_;
   std::int64_t rows_ = 0;
+  int polar_groups_ = 0;
+  bool reopen(std::int64_t step);
 };
 
 }  // namespace pardem::io

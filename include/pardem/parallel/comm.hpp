@@ -31,6 +31,11 @@ class Comm {
   void barrier() const;
   // Gathers variable-length byte blocks to root (rank order); returns the concatenation on root.
   std::vector<char> gather_bytes(const std::vector<char>& mine) const;
+  // All-to-all of variable-length byte blocks: send[r] goes to rank r; returns what each rank sent
+  // here, concatenated in rank order.
+  std::vector<char> alltoall_bytes(const std::vector<std::vector<char>>& send) const;
+  // Exclusive prefix sum over ranks (0 on rank 0).
+  std::int64_t exscan(std::int64_t x) const;
 
  private:
   MPI_Comm comm_;

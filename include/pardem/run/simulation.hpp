@@ -13,6 +13,7 @@
 #include "pardem/decomposition/decomposition.hpp"
 #include "pardem/forces/forces.hpp"
 #include "pardem/halo/halo.hpp"
+#include "pardem/io/checkpoint.hpp"
 #include "pardem/io/job.hpp"
 #include "pardem/io/timeseries.hpp"
 #include "pardem/neighbors/pair_list.hpp"
@@ -46,6 +47,7 @@ struct ParticleState {
 };
 
 struct RunOptions {
+  std::string restart;           // a checkpoint to continue (--restart FILE)
   std::string output_dir;        // empty: the job's
   bool write_files = true;       // false: no time series (tests)
   bool quiet = false;            // no progress or start-up report
@@ -85,11 +87,18 @@ class Simulation {
 
  private:
   void create_initial_state();
+  std::vector<io::ParticleRow> gas_rows(Vec3& L);
+  std::vector<io::ParticleRow> file_rows(const std::string& path, Vec3& L);
+  std::vector<io::ParticleRow> checkpoint_rows(const std::string& path, bool restart, Vec3& L,
+                                               std::vector<HistoryRecord>& records);
+  std::vector<HistoryRecord> records_to_owners(const std::vector<HistoryRecord>& records);
   void check_physics();
   void plan_phases();
+  void setup_decomposition();
   void rebuild(bool new_keys);
   void forces(bool record, double spring_dt);
-  void run_phase(size_t index);
+  void run_phase(size_t index, std::int64_t first_step);
+  void measure_without_advancing();  // records the present contacts; the state is left as it was
   void write_row(size_t phase, double tau, const Vec3& rate, const GlobalQuantities& g);
   void write_polar(size_t phase, double tau, const PolarDistribution& p);
   [[noreturn]] void stop_numerical(bool mine, const std::string& message);
@@ -98,6 +107,14 @@ class Simulation {
   void progress(size_t phase, std::int64_t k, std::int64_t steps, double tau, bool force);
   void final_report();
   std::string output_dir() const;
+ public:
+  // Collective: the state at the end of this step, to continue at (phase, phase_step).
+  io::CheckpointIO write_checkpoint(const std::string& path, size_t phase, std::int64_t phase_step);
+ private:
+  void periodic_checkpoint(size_t phase, std::int64_t phase_step, const char* why);
+  void open_time_series();
+  void write_snapshot();
+  [[noreturn]] void throw_interrupted();
   void write_particles(const std::string& path) const;  // CSV of every particle (rank 0 writes)
 
   const Comm& comm_;
@@ -109,7 +126,18 @@ class Simulation {
   BackgroundDamping damping_;
 
   std::int64_t total_particles_ = 0;
-  double initial_volume_fraction_ = 0.0;
+  double particle_volume_ = 0.0;  // sum of particle volumes (exact sum: same bits on any rank count)
+  // Where the run starts: a checkpoint (restart or branch), and the phase to resume.
+  bool from_checkpoint_ = false, resuming_ = false, records_pending_ = false, has_reference_ = false;
+  size_t resume_phase_ = 0;
+  std::int64_t resume_step_ = 0;
+  double checkpoint_dt_ = 0.0;
+  Vec3 phase_box_ = Vec3::Ones();  // the box when the current phase began
+  std::array<std::uint64_t, 4> rng_state_{};
+  io::CheckpointIO last_read_, last_write_;
+  bool stop_requested_ = false, wall_checkpoint_due_ = false;
+  double wall_last_checkpoint_ = 0.0;
+  std::string last_checkpoint_;
   Box box_, box_ref_;
   Vec3 strain_reference_;
   Vec3 strain_rate_ = Vec3::Zero();
@@ -135,7 +163,7 @@ class Simulation {
   Timers timers_;
   double wall_start_ = 0, wall_last_progress_ = 0;
   std::int64_t progress_step_ = 0;
-  std::int64_t total_steps_planned_ = 0, steps_done_ = 0;
+  std::int64_t total_steps_planned_ = 0, steps_done_ = 0, steps_at_start_ = 0;
 };
 
 }  // namespace pardem

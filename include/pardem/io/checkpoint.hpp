@@ -1,0 +1,69 @@
+#pragma once
+// Checkpoints: the complete state of a run in one parallel HDF5 file (docs/checkpoints.md).
+// Rows are sorted by particle id (contacts by their id pair), so the file does not depend on the
+// rank count that wrote it, and any rank count can read it. Every dataset carries a checksum;
+// the file is written under a temporary name and renamed when complete.
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "pardem/core/fixed_point.hpp"
+#include "pardem/core/types.hpp"
+#include "pardem/parallel/comm.hpp"
+#include "pardem/particles/history_record.hpp"
+
+namespace pardem::io {
+
+constexpr std::int64_t kCheckpointVersion = 1;
+constexpr const char* kCheckpointFormat = "pardem-mpi checkpoint";
+
+// One particle's complete state: the unit in which starting states are distributed to ranks.
+struct ParticleRow {
+  GlobalId id = 0;
+  std::uint32_t unused = 0;
+  FixedPos pos{}, pos_ref{};  // fixed-point fractions of the box; pos_ref: at the last rebuild
+  std::uint64_t key = 0;      // summation-order key of the last rebuild (0: compute one)
+  double radius = 0, mass = 0, inertia = 0;
+  double v[3] = {0, 0, 0}, w[3] = {0, 0, 0}, f[3] = {0, 0, 0}, t[3] = {0, 0, 0};
+};
+
+// Where the run stands.
+struct RunState {
+  std::int64_t step = 0;
+  double time = 0;
+  std::int64_t phase = 0;       // index of the phase to continue (== number of phases: done)
+  std::int64_t phase_step = 0;  // steps of that phase already done
+  std::string phase_name;       // its name ("" when done)
+  Vec3 box = Vec3::Ones(), box_ref = Vec3::Ones(), phase_box = Vec3::Ones();
+  Vec3 strain_reference = Vec3::Ones();
+  bool has_strain_reference = false;  // an element test has started (tau = 0 was passed)
+  std::array<std::uint64_t, 4> rng{};
+  std::int64_t steps_done = 0, polar_index = 0;
+  double last_polar_tau = NAN, max_inertial = 0, dt = 0;
+  std::string job_text, job_file;
+  std::int64_t particles = 0, contacts = 0;  // totals in the file
+};
+
+struct CheckpointIO {
+  double seconds = 0;
+  std::int64_t bytes = 0;
+};
+
+// Collective. `rows`: this rank's particles (ids 0..N-1 over all ranks, any order); `records`:
+// every contact once over all ranks (any order, a < b).
+CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunState state,
+                              const std::vector<ParticleRow>& rows,
+                              const std::vector<HistoryRecord>& records);
+
+// Collective. Validates format, version, datasets, shapes and checksums (Error with status
+// kExitCheckpoint naming the file and the problem); each rank gets a contiguous block of the
+// rows (sorted by id) and of the records (sorted by id pair).
+CheckpointIO read_checkpoint(const Comm& comm, const std::string& path, RunState& state,
+                             std::vector<ParticleRow>& rows, std::vector<HistoryRecord>& records);
+
+// True if the file begins with the HDF5 signature.
+bool is_hdf5_file(const std::string& path);
+
+}  // namespace pardem::io

@@ -1,0 +1,215 @@
+#include "hdf5_util.hpp"
+
+#include <cstring>
+#include <stdexcept>
+
+namespace pardem::io::h5 {
+
+namespace {
+
+void check(herr_t e, const std::string& what) {
+  if (e < 0) throw std::runtime_error(what);
+}
+
+// FNV-1a over the row index and the row's bytes: summed over rows (mod 2^64) it is independent of
+// which rank holds which rows, and it changes if a row is altered or moved.
+std::uint64_t row_hash(std::uint64_t row, const unsigned char* p, size_t n) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (int k = 0; k < 8; ++k) {
+    h ^= (row >> (8 * k)) & 0xff;
+    h *= 1099511628211ULL;
+  }
+  for (size_t k = 0; k < n; ++k) {
+    h ^= p[k];
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+std::uint64_t checksum(const Comm& comm, std::int64_t offset, std::int64_t count, size_t row_bytes,
+                       const void* data) {
+  std::uint64_t sum = 0;
+  const unsigned char* p = static_cast<const unsigned char*>(data);
+  for (std::int64_t r = 0; r < count; ++r)
+    sum += row_hash(static_cast<std::uint64_t>(offset + r), p + static_cast<size_t>(r) * row_bytes, row_bytes);
+  MPI_Allreduce(MPI_IN_PLACE, &sum, 1, MPI_UINT64_T, MPI_SUM, comm.raw());
+  return sum;
+}
+
+Handle fapl(const Comm& comm) {
+  Handle p(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  H5Pset_fapl_mpio(p.get(), comm.raw(), MPI_INFO_NULL);
+  H5Pset_all_coll_metadata_ops(p.get(), true);
+  H5Pset_coll_metadata_write(p.get(), true);
+  return p;
+}
+
+Handle collective() {
+  Handle x(H5Pcreate(H5P_DATASET_XFER), H5Pclose);
+  H5Pset_dxpl_mpio(x.get(), H5FD_MPIO_COLLECTIVE);
+  return x;
+}
+
+void write_attr(hid_t obj, const char* name, hid_t type, hid_t space, const void* v) {
+  Handle a(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (!a.valid()) throw std::runtime_error(std::string("cannot create attribute ") + name);
+  check(H5Awrite(a.get(), type, v), std::string("cannot write attribute ") + name);
+}
+
+Handle open_attr(hid_t obj, const char* name) {
+  if (H5Aexists(obj, name) <= 0) throw std::runtime_error(std::string("attribute '") + name + "' is missing");
+  return Handle(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
+}
+
+void read_numeric(hid_t obj, const char* name, hid_t type, void* out, int n) {
+  Handle a = open_attr(obj, name);
+  Handle s(H5Aget_space(a.get()), H5Sclose);
+  if (H5Sget_simple_extent_npoints(s.get()) != n)
+    throw std::runtime_error(std::string("attribute '") + name + "' has the wrong size");
+  check(H5Aread(a.get(), type, out), std::string("cannot read attribute ") + name);
+}
+
+}  // namespace
+
+Handle create_parallel(const Comm& comm, const std::string& path) {
+  Handle p = fapl(comm);
+  Handle f(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, p.get()), H5Fclose);
+  if (!f.valid()) throw std::runtime_error("cannot create " + path);
+  return f;
+}
+
+Handle open_parallel(const Comm& comm, const std::string& path) {
+  Handle p = fapl(comm);
+  return Handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, p.get()), H5Fclose);
+}
+
+Handle create_group(hid_t parent, const char* name) {
+  Handle g(H5Gcreate2(parent, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+  if (!g.valid()) throw std::runtime_error(std::string("cannot create group ") + name);
+  return g;
+}
+
+void write_attribute(hid_t obj, const char* name, const std::string& value) {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.get(), value.empty() ? 1 : value.size());
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  write_attr(obj, name, type.get(), space.get(), value.empty() ? "" : value.data());
+}
+
+void write_attribute(hid_t obj, const char* name, double value) {
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  write_attr(obj, name, H5T_NATIVE_DOUBLE, space.get(), &value);
+}
+
+void write_attribute(hid_t obj, const char* name, std::int64_t value) {
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  write_attr(obj, name, H5T_NATIVE_INT64, space.get(), &value);
+}
+
+void write_attribute(hid_t obj, const char* name, const double* values, int n) {
+  hsize_t dims = static_cast<hsize_t>(n);
+  Handle space(H5Screate_simple(1, &dims, nullptr), H5Sclose);
+  write_attr(obj, name, H5T_NATIVE_DOUBLE, space.get(), values);
+}
+
+void write_attribute_u64(hid_t obj, const char* name, const std::uint64_t* values, int n) {
+  hsize_t dims = static_cast<hsize_t>(n);
+  Handle space(H5Screate_simple(1, &dims, nullptr), H5Sclose);
+  write_attr(obj, name, H5T_NATIVE_UINT64, space.get(), values);
+}
+
+bool has_attribute(hid_t obj, const char* name) { return H5Aexists(obj, name) > 0; }
+
+std::string read_string_attribute(hid_t obj, const char* name) {
+  Handle a = open_attr(obj, name);
+  Handle type(H5Aget_type(a.get()), H5Tclose);
+  if (H5Tget_class(type.get()) != H5T_STRING)
+    throw std::runtime_error(std::string("attribute '") + name + "' is not a string");
+  if (H5Tis_variable_str(type.get()) > 0)
+    throw std::runtime_error(std::string("attribute '") + name + "' is a variable-length string");
+  const size_t n = H5Tget_size(type.get());
+  std::string s(n, '\0');
+  check(H5Aread(a.get(), type.get(), s.data()), std::string("cannot read attribute ") + name);
+  while (!s.empty() && s.back() == '\0') s.pop_back();
+  return s;
+}
+
+double read_double_attribute(hid_t obj, const char* name) {
+  double v = 0;
+  read_numeric(obj, name, H5T_NATIVE_DOUBLE, &v, 1);
+  return v;
+}
+
+std::int64_t read_int_attribute(hid_t obj, const char* name) {
+  std::int64_t v = 0;
+  read_numeric(obj, name, H5T_NATIVE_INT64, &v, 1);
+  return v;
+}
+
+void read_attribute(hid_t obj, const char* name, double* values, int n) {
+  read_numeric(obj, name, H5T_NATIVE_DOUBLE, values, n);
+}
+
+void read_attribute_u64(hid_t obj, const char* name, std::uint64_t* values, int n) {
+  read_numeric(obj, name, H5T_NATIVE_UINT64, values, n);
+}
+
+std::uint64_t write_rows(const Comm& comm, hid_t parent, const char* name, hid_t type, size_t elem_size,
+                         std::int64_t total, int width, std::int64_t offset, std::int64_t count,
+                         const void* data, const char* description) {
+  const int rank = width == 1 ? 1 : 2;
+  hsize_t dims[2] = {static_cast<hsize_t>(total), static_cast<hsize_t>(width)};
+  Handle fspace(H5Screate_simple(rank, dims, nullptr), H5Sclose);
+  Handle d(H5Dcreate2(parent, name, type, fspace.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  if (!d.valid()) throw std::runtime_error(std::string("cannot create dataset ") + name);
+  hsize_t start[2] = {static_cast<hsize_t>(offset), 0}, cnt[2] = {static_cast<hsize_t>(count), static_cast<hsize_t>(width)};
+  Handle mspace(H5Screate_simple(rank, cnt, nullptr), H5Sclose);
+  if (count > 0) {
+    H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, start, nullptr, cnt, nullptr);
+  } else {
+    H5Sselect_none(fspace.get());
+    H5Sselect_none(mspace.get());
+  }
+  Handle x = collective();
+  check(H5Dwrite(d.get(), type, mspace.get(), fspace.get(), x.get(), data), std::string("cannot write ") + name);
+  const std::uint64_t sum = checksum(comm, offset, count, elem_size * static_cast<size_t>(width), data);
+  write_attribute_u64(d.get(), "checksum", &sum, 1);
+  write_attribute(d.get(), "description", std::string(description));
+  return sum;
+}
+
+void read_rows(const Comm& comm, hid_t parent, const char* name, hid_t type, size_t elem_size,
+               std::int64_t total, int width, std::int64_t offset, std::int64_t count, void* data) {
+  if (H5Lexists(parent, name, H5P_DEFAULT) <= 0) throw std::runtime_error(std::string("dataset '") + name + "' is missing");
+  Handle d(H5Dopen2(parent, name, H5P_DEFAULT), H5Dclose);
+  if (!d.valid()) throw std::runtime_error(std::string("cannot open dataset '") + name + "'");
+  Handle fspace(H5Dget_space(d.get()), H5Sclose);
+  const int rank = width == 1 ? 1 : 2;
+  hsize_t dims[2] = {0, 0};
+  if (H5Sget_simple_extent_ndims(fspace.get()) != rank || H5Sget_simple_extent_dims(fspace.get(), dims, nullptr) < 0 ||
+      dims[0] != static_cast<hsize_t>(total) || (rank == 2 && dims[1] != static_cast<hsize_t>(width))) {
+    throw std::runtime_error(std::string("dataset '") + name + "' has shape (" + std::to_string(dims[0]) +
+                             (rank == 2 ? ", " + std::to_string(dims[1]) : std::string()) + "), expected (" +
+                             std::to_string(total) + (rank == 2 ? ", " + std::to_string(width) : std::string()) + ")");
+  }
+  hsize_t start[2] = {static_cast<hsize_t>(offset), 0}, cnt[2] = {static_cast<hsize_t>(count), static_cast<hsize_t>(width)};
+  Handle mspace(H5Screate_simple(rank, cnt, nullptr), H5Sclose);
+  if (count > 0) {
+    H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, start, nullptr, cnt, nullptr);
+  } else {
+    H5Sselect_none(fspace.get());
+    H5Sselect_none(mspace.get());
+  }
+  Handle x = collective();
+  // A damaged block may fail on one rank only: agree before anyone throws (or all would hang).
+  const bool failed = H5Dread(d.get(), type, mspace.get(), fspace.get(), x.get(), data) < 0;
+  if (comm.any(failed))
+    throw std::runtime_error(std::string("cannot read dataset '") + name + "' (the file is damaged)");
+  std::uint64_t stored = 0;
+  read_attribute_u64(d.get(), "checksum", &stored, 1);
+  const std::uint64_t sum = checksum(comm, offset, count, elem_size * static_cast<size_t>(width), data);
+  if (sum != stored)
+    throw std::runtime_error(std::string("dataset '") + name + "' does not match its checksum (the file was changed or damaged)");
+}
+
+}  // namespace pardem::io::h5

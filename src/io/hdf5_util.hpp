@@ -1,0 +1,72 @@
+#pragma once
+// Small helpers over the HDF5 C API for the parallel files (checkpoints, snapshots): RAII handles,
+// attributes, and collective writes/reads of row blocks.
+#include <hdf5.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "pardem/core/fixed_point.hpp"
+#include "pardem/parallel/comm.hpp"
+
+namespace pardem::io::h5 {
+
+// Owns an HDF5 identifier and closes it with the right function.
+class Handle {
+ public:
+  using Closer = herr_t (*)(hid_t);
+  Handle() = default;
+  Handle(hid_t id, Closer c) : id_(id), close_(c) {}
+  Handle(Handle&& o) noexcept : id_(o.id_), close_(o.close_) { o.id_ = -1; }
+  Handle& operator=(Handle&& o) noexcept {
+    reset();
+    id_ = o.id_;
+    close_ = o.close_;
+    o.id_ = -1;
+    return *this;
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  ~Handle() { reset(); }
+  void reset() {
+    if (id_ >= 0 && close_) close_(id_);
+    id_ = -1;
+  }
+  hid_t get() const { return id_; }
+  bool valid() const { return id_ >= 0; }
+
+ private:
+  hid_t id_ = -1;
+  Closer close_ = nullptr;
+};
+
+// A file opened by every rank with the MPI-IO driver (collective metadata).
+Handle create_parallel(const Comm& comm, const std::string& path);
+Handle open_parallel(const Comm& comm, const std::string& path);  // invalid handle on failure
+Handle create_group(hid_t parent, const char* name);
+
+void write_attribute(hid_t obj, const char* name, const std::string& value);
+void write_attribute(hid_t obj, const char* name, double value);
+void write_attribute(hid_t obj, const char* name, std::int64_t value);
+void write_attribute(hid_t obj, const char* name, const double* values, int n);
+void write_attribute_u64(hid_t obj, const char* name, const std::uint64_t* values, int n);
+bool has_attribute(hid_t obj, const char* name);
+// Readers throw std::runtime_error("attribute <name> ...") when missing or of the wrong kind.
+std::string read_string_attribute(hid_t obj, const char* name);
+double read_double_attribute(hid_t obj, const char* name);
+std::int64_t read_int_attribute(hid_t obj, const char* name);
+void read_attribute(hid_t obj, const char* name, double* values, int n);
+void read_attribute_u64(hid_t obj, const char* name, std::uint64_t* values, int n);
+
+// Collective write of a dataset of `total` rows of `width` elements, this rank's rows starting at
+// `offset`. Returns the dataset's checksum (the same on every rank), stored as its attribute.
+std::uint64_t write_rows(const Comm& comm, hid_t parent, const char* name, hid_t type, size_t elem_size,
+                         std::int64_t total, int width, std::int64_t offset, std::int64_t count,
+                         const void* data, const char* description);
+// Collective read of rows [offset, offset + count); checks the shape (total, width) and the
+// checksum; throws std::runtime_error with the reason.
+void read_rows(const Comm& comm, hid_t parent, const char* name, hid_t type, size_t elem_size,
+               std::int64_t total, int width, std::int64_t offset, std::int64_t count, void* data);
+
+}  // namespace pardem::io::h5

@@ -1,0 +1,319 @@
+// LAMMPS data files, atom_style sphere (declared in pardem/io/particle_file.hpp).
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "pardem/core/error.hpp"
+#include "pardem/core/log.hpp"
+#include "pardem/io/particle_file.hpp"
+
+namespace pardem::io {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& path, int line, const std::string& what) {
+  throw Error(format("%s:%d: %s", path.c_str(), line, what.c_str()), kExitCheckpoint);
+}
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r\f\v");
+  if (b == std::string::npos) return "";
+  return s.substr(b, s.find_last_not_of(" \t\r\f\v") - b + 1);
+}
+
+std::vector<std::string> words_of(const std::string& s) {
+  std::vector<std::string> out;
+  std::istringstream ss(s);
+  for (std::string w; ss >> w;) out.push_back(w);
+  return out;
+}
+
+std::string join(const std::vector<std::string>& w, size_t from) {
+  std::string s;
+  for (size_t k = from; k < w.size(); ++k) s += (k > from ? " " : "") + w[k];
+  return s;
+}
+
+bool to_double(const std::string& s, double& v) {
+  char* end = nullptr;
+  v = std::strtod(s.c_str(), &end);
+  return !s.empty() && *end == '\0' && std::isfinite(v);
+}
+
+bool to_int(const std::string& s, long long& v) {
+  char* end = nullptr;
+  errno = 0;
+  v = std::strtoll(s.c_str(), &end, 10);
+  return !s.empty() && *end == '\0' && errno == 0;
+}
+
+enum class Section { Header, Atoms, Velocities, Skipped };
+
+struct Velocity {
+  int line;
+  GlobalId id;
+  Vec3 v, w;
+};
+
+[[noreturn]] void not_lammps(const std::string& path, int line, const std::vector<std::string>& w) {
+  fail(path, line, "not a LAMMPS data file: expected a header line such as '20 atoms' after the title line, "
+                   "found '" + join(w, 0) + "'");
+}
+
+// One pass over the file, line by line; finish() checks what only the whole file can tell.
+class Reader {
+ public:
+  explicit Reader(const std::string& path) : path_(path) {}
+
+  void line(int no, const std::string& text) {
+    line_ = no;
+    const auto hash = text.find('#');
+    const auto w = words_of(text.substr(0, hash));
+    if (w.empty()) return;
+    const std::string name = join(w, 0);
+    static const std::set<std::string> sections{"Atoms",     "Velocities", "Masses", "Ellipsoids",
+                                                "Lines",     "Triangles",  "Bodies", "Bonds",
+                                                "Angles",    "Dihedrals",  "Impropers"};
+    if (sections.count(name) || (w.size() == 2 && w[1] == "Coeffs")) {
+      section(name, hash == std::string::npos ? "" : trim(text.substr(hash + 1)));
+      return;
+    }
+    // Where data lines are numbers anyway, a word is a misspelt section (or no LAMMPS file at
+    // all); in Atoms and Velocities it is data with a wrong id.
+    if (std::isalpha(static_cast<unsigned char>(w[0][0])) &&
+        (section_ == Section::Header || section_ == Section::Skipped)) {
+      if (seen_.empty()) not_lammps(path_, line_, w);  // e.g. a CSV header
+      fail("unknown section '" + name + "'");
+    }
+    switch (section_) {
+      case Section::Header: return header(w);
+      case Section::Atoms: return atom(w);
+      case Section::Velocities: return velocity(w);
+      case Section::Skipped: return;
+    }
+  }
+
+  ParticleSet finish() {
+    if (section_ == Section::Header) check_header();
+    if (!atoms_line_) fail("no Atoms section");
+    if (static_cast<long long>(set_.particles.size()) != atoms_)
+      fail(atoms_line_, format("the Atoms section has %zu atoms, the header (line %d) declares %lld",
+                               set_.particles.size(), seen_["atoms"], atoms_));
+    if (set_.particles.empty()) fail(atoms_line_, "no particles");
+    if (velocities_line_ && velocities_.size() != set_.particles.size())
+      fail(velocities_line_, format("the Velocities section has %zu lines for %lld atoms (header line %d): one per "
+                                    "atom is needed", velocities_.size(), atoms_, seen_["atoms"]));
+    std::map<GlobalId, int> given;  // id -> line of its velocity
+    for (const auto& v : velocities_) {
+      const auto it = atom_of_.find(v.id);
+      if (it == atom_of_.end()) fail(v.line, format("velocity for id %u, which is not in the Atoms section", v.id));
+      const auto [first, fresh] = given.emplace(v.id, v.line);
+      if (!fresh) fail(v.line, format("second velocity for id %u (first on line %d)", v.id, first->second));
+      set_.particles[it->second.first].v = v.v;
+      set_.particles[it->second.first].w = v.w;
+    }
+    set_.box = hi_ - lo_;
+    return std::move(set_);
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& what) const { io::fail(path_, line_, what); }
+  [[noreturn]] void fail(int line, const std::string& what) const { io::fail(path_, line, what); }
+
+  void section(const std::string& name, const std::string& comment) {
+    if (section_ == Section::Header) check_header();
+    if (name == "Atoms") {
+      if (!comment.empty() && comment != "sphere")
+        fail("the Atoms section is for atom_style '" + comment + "'; only atom_style sphere is supported");
+      if (atoms_line_) fail(format("a second Atoms section (the first is on line %d)", atoms_line_));
+      atoms_line_ = line_;
+      section_ = Section::Atoms;
+    } else if (name == "Velocities") {
+      if (velocities_line_) fail(format("a second Velocities section (the first is on line %d)", velocities_line_));
+      velocities_line_ = line_;
+      section_ = Section::Velocities;
+    } else if (name == "Masses") {
+      // As in LAMMPS: a sphere's mass comes from its diameter and density.
+      fail("a Masses section: atom_style sphere has no per-type masses (a file of another atom_style?)");
+    } else if (name.size() > 7 && name.compare(name.size() - 7, 7, " Coeffs") == 0) {
+      section_ = Section::Skipped;  // force-field parameters: pardem-mpi has its own contact law
+    } else {
+      fail("section '" + name + "' is not supported (atom_style sphere files have Atoms, Velocities and ... "
+           "Coeffs sections)");
+    }
+  }
+
+  // One header line: numbers followed by a keyword ("20 atoms", "0 10 xlo xhi").
+  void header(const std::vector<std::string>& w) {
+    size_t k = 0;
+    for (double d; k < w.size() && to_double(w[k], d);) ++k;
+    const std::string key = join(w, k);
+    static const std::map<std::string, int> arity{
+        {"atoms", 1},          {"atom types", 1},     {"bonds", 1},          {"angles", 1},
+        {"dihedrals", 1},      {"impropers", 1},      {"ellipsoids", 1},     {"lines", 1},
+        {"triangles", 1},      {"bodies", 1},         {"bond types", 1},     {"angle types", 1},
+        {"dihedral types", 1}, {"improper types", 1}, {"xlo xhi", 2},        {"ylo yhi", 2},
+        {"zlo zhi", 2},        {"xy xz yz", 3},       {"extra bond per atom", 1},
+        {"extra angle per atom", 1},    {"extra dihedral per atom", 1},
+        {"extra improper per atom", 1}, {"extra special per atom", 1}};
+    const auto it = arity.find(key);
+    if (it == arity.end()) {
+      if (seen_.empty()) not_lammps(path_, line_, w);
+      fail("unknown header line '" + join(w, 0) + "'");
+    }
+    if (k != static_cast<size_t>(it->second))
+      fail(format("'%s' needs %d number(s) before it, found %zu", key.c_str(), it->second, k));
+    if (!seen_.emplace(key, line_).second)
+      fail(format("'%s' is given twice (first on line %d)", key.c_str(), seen_[key]));
+    if (it->second == 1) return count(key, w[0]);
+    double a, b, c = 0;
+    to_double(w[0], a);
+    to_double(w[1], b);
+    if (key == "xy xz yz") {
+      to_double(w[2], c);
+      if (a != 0 || b != 0 || c != 0) fail("triclinic boxes are not supported (xy xz yz must be 0)");
+      return;
+    }
+    const std::string lo = key.substr(0, 3), hi = key.substr(4);
+    if (!(b > a)) fail(format("%s: %s must be greater than %s", key.c_str(), hi.c_str(), lo.c_str()));
+    lo_[key[0] - 'x'] = a;
+    hi_[key[0] - 'x'] = b;
+  }
+
+  void count(const std::string& key, const std::string& value) {
+    long long n;
+    if (!to_int(value, n) || n < 0) fail("'" + key + "': '" + value + "' is not a non-negative integer");
+    if (key == "atoms") atoms_ = n;
+    if (key == "atom types") types_ = n;
+    // Silently dropping bonds or body data would run another system than the one in the file.
+    for (const char* u :
+         {"bonds", "angles", "dihedrals", "impropers", "ellipsoids", "lines", "triangles", "bodies"})
+      if (key == u && n != 0)
+        fail(format("%lld %s: %s are not supported (pardem-mpi reads atom_style sphere particles only)", n, u, u));
+  }
+
+  // At the end of the header: everything needed must have been given.
+  void check_header() const {
+    for (const char* need : {"atoms", "atom types", "xlo xhi", "ylo yhi", "zlo zhi"})
+      if (!seen_.count(need))
+        fail(std::string("the header has no '") + need + "' line" +
+             (seen_.empty() ? " (not a LAMMPS data file?)" : ""));
+    if (types_ < 1) fail(seen_.at("atom types"), "'atom types' must be at least 1");
+  }
+
+  void atom(const std::vector<std::string>& w) {
+    if (w.size() != 7 && w.size() != 10)
+      fail(format("%zu columns; atom_style sphere has 7 (id type diameter density x y z) or 10 (with image "
+                  "flags ix iy iz)", w.size()));
+    if (static_cast<long long>(set_.particles.size()) == atoms_)
+      fail(format("more atoms than the header (line %d) declares (%lld)", seen_["atoms"], atoms_));
+    ParticleRecord r;
+    r.id = id(w);
+    const long long type = integer(w, 1, "type");
+    if (type < 1 || type > types_)
+      fail(format("column 'type': %lld is not in 1..%lld (the header's atom types)", type, types_));
+    const double diameter = number(w, 2, "diameter");
+    if (!(diameter > 0)) fail("column 'diameter': '" + w[2] + "' must be > 0");
+    r.radius = diameter / 2;
+    r.density = number(w, 3, "density");
+    if (!(r.density > 0)) fail("column 'density': '" + w[3] + "' must be > 0");
+    r.x = Vec3(number(w, 4, "x"), number(w, 5, "y"), number(w, 6, "z")) - lo_;
+    for (size_t k = 7; k < w.size(); ++k) integer(w, k, k == 7 ? "ix" : k == 8 ? "iy" : "iz");  // checked, unused
+    const auto [it, fresh] = atom_of_.emplace(r.id, std::make_pair(set_.particles.size(), line_));
+    if (!fresh) fail(format("id %u appears twice (first on line %d)", r.id, it->second.second));
+    set_.particles.push_back(r);
+  }
+
+  // Matched by id in finish(): the section may come before Atoms.
+  void velocity(const std::vector<std::string>& w) {
+    if (w.size() != 7)
+      fail(format("%zu columns; atom_style sphere velocities have 7 (id vx vy vz wx wy wz)", w.size()));
+    velocities_.push_back({line_, id(w), Vec3(number(w, 1, "vx"), number(w, 2, "vy"), number(w, 3, "vz")),
+                           Vec3(number(w, 4, "wx"), number(w, 5, "wy"), number(w, 6, "wz"))});
+  }
+
+  double number(const std::vector<std::string>& w, size_t k, const char* col) const {
+    double v;
+    if (!to_double(w[k], v)) fail(format("column '%s': '%s' is not a number", col, w[k].c_str()));
+    return v;
+  }
+  long long integer(const std::vector<std::string>& w, size_t k, const char* col) const {
+    long long v;
+    if (!to_int(w[k], v)) fail(format("column '%s': '%s' is not an integer", col, w[k].c_str()));
+    return v;
+  }
+  GlobalId id(const std::vector<std::string>& w) const {
+    const long long v = integer(w, 0, "id");
+    if (v < 1 || v > 4294967295LL)
+      fail(format("column 'id': %lld is out of range (LAMMPS ids are 1..4294967295)", v));
+    return static_cast<GlobalId>(v);
+  }
+
+  const std::string& path_;
+  int line_ = 0;
+  Section section_ = Section::Header;
+  std::map<std::string, int> seen_;  // header keyword -> its line
+  long long atoms_ = -1, types_ = -1;
+  Vec3 lo_ = Vec3::Zero(), hi_ = Vec3::Zero();
+  ParticleSet set_;
+  std::map<GlobalId, std::pair<size_t, int>> atom_of_;  // id -> (index in set_, line)
+  std::vector<Velocity> velocities_;
+  int atoms_line_ = 0, velocities_line_ = 0;
+};
+
+}  // namespace
+
+ParticleSet read_lammps_data(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open particle file", kExitCheckpoint);
+  Reader reader(path);
+  int no = 0;
+  for (std::string text; std::getline(in, text);) {
+    ++no;
+    // A NUL or other control byte means no text file at all (a checkpoint, an executable, ...).
+    for (const char c : text)
+      if (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\r' && c != '\f' && c != '\v')
+        fail(path, no, "binary content: not a LAMMPS data file");
+    if (no > 1) reader.line(no, text);  // line 1 is the title
+  }
+  if (no == 0) fail(path, 1, "empty file: not a LAMMPS data file");
+  return reader.finish();
+}
+
+void write_lammps_data(const std::string& path, const ParticleSet& set, double density) {
+  GlobalId shift = 0;  // LAMMPS ids start at 1
+  for (const auto& r : set.particles) {
+    if (r.id == 0) shift = 1;
+    if (!(r.density > 0) && !(density > 0))
+      throw Error(format("%s: particle %u has no density and the default density %g is not > 0", path.c_str(), r.id,
+                         density));
+  }
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw Error("cannot write particle file " + path);
+    out.precision(17);
+    out << "LAMMPS data file written by pardem-mpi " PARDEM_VERSION ", atom_style sphere\n\n"
+        << set.particles.size() << " atoms\n1 atom types\n\n";
+    for (int a = 0; a < 3; ++a) out << "0 " << set.box[a] << " " << "xyz"[a] << "lo " << "xyz"[a] << "hi\n";
+    out << "\nAtoms # sphere\n\n";
+    for (const auto& r : set.particles)
+      out << std::uint64_t{r.id} + shift << " 1 " << 2 * r.radius << " " << (r.density > 0 ? r.density : density)
+          << " " << r.x[0] << " " << r.x[1] << " " << r.x[2] << " 0 0 0\n";
+    out << "\nVelocities\n\n";
+    for (const auto& r : set.particles)
+      out << std::uint64_t{r.id} + shift << " " << r.v[0] << " " << r.v[1] << " " << r.v[2] << " " << r.w[0]
+          << " " << r.w[1] << " " << r.w[2] << "\n";
+    if (!out) throw Error("cannot write particle file " + path);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw Error("cannot rename " + tmp + " to " + path);
+}
+
+}  // namespace pardem::io
