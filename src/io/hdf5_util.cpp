@@ -11,18 +11,20 @@ void check(herr_t e, const std::string& what) {
   if (e < 0) throw std::runtime_error(what);
 }
 
-// FNV-1a over the row index and the row's bytes: summed over rows (mod 2^64) it is independent of
-// which rank holds which rows, and it changes if a row is altered or moved.
+// An FNV-1a-style hash over the row index and the row's bytes, 8 bytes at a time: summed over
+// rows (mod 2^64) it does not depend on which rank holds which rows, and it changes if a row is
+// altered or moved.
 std::uint64_t row_hash(std::uint64_t row, const unsigned char* p, size_t n) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (int k = 0; k < 8; ++k) {
-    h ^= (row >> (8 * k)) & 0xff;
-    h *= 1099511628211ULL;
+  constexpr std::uint64_t prime = 1099511628211ULL;
+  std::uint64_t h = (1469598103934665603ULL ^ row) * prime;
+  size_t k = 0;
+  for (; k + 8 <= n; k += 8) {
+    std::uint64_t w;
+    std::memcpy(&w, p + k, 8);
+    h = (h ^ w) * prime;
+    h ^= h >> 29;
   }
-  for (size_t k = 0; k < n; ++k) {
-    h ^= p[k];
-    h *= 1099511628211ULL;
-  }
+  for (; k < n; ++k) h = (h ^ p[k]) * prime;
   return h;
 }
 
@@ -171,7 +173,8 @@ std::uint64_t write_rows(const Comm& comm, hid_t parent, const char* name, hid_t
     H5Sselect_none(mspace.get());
   }
   Handle x = collective();
-  check(H5Dwrite(d.get(), type, mspace.get(), fspace.get(), x.get(), data), std::string("cannot write ") + name);
+  if (total > 0)  // (HDF5 cannot transfer to a zero-size dataset; the same on every rank)
+    check(H5Dwrite(d.get(), type, mspace.get(), fspace.get(), x.get(), data), std::string("cannot write ") + name);
   const std::uint64_t sum = checksum(comm, offset, count, elem_size * static_cast<size_t>(width), data);
   write_attribute_u64(d.get(), "checksum", &sum, 1);
   write_attribute(d.get(), "description", std::string(description));
@@ -202,7 +205,7 @@ void read_rows(const Comm& comm, hid_t parent, const char* name, hid_t type, siz
   }
   Handle x = collective();
   // A damaged block may fail on one rank only: agree before anyone throws (or all would hang).
-  const bool failed = H5Dread(d.get(), type, mspace.get(), fspace.get(), x.get(), data) < 0;
+  const bool failed = total > 0 && H5Dread(d.get(), type, mspace.get(), fspace.get(), x.get(), data) < 0;
   if (comm.any(failed))
     throw std::runtime_error(std::string("cannot read dataset '") + name + "' (the file is damaged)");
   std::uint64_t stored = 0;
