@@ -42,6 +42,7 @@ void write_state(hid_t g, const RunState& s) {
   h5::write_attribute(g, "phase", s.phase);
   h5::write_attribute(g, "phase_step", s.phase_step);
   h5::write_attribute(g, "phase_name", s.phase_name);
+  h5::write_attribute(g, "tau", s.tau);
   h5::write_attribute(g, "box", s.box.data(), 3);
   h5::write_attribute(g, "box_ref", s.box_ref.data(), 3);
   h5::write_attribute(g, "phase_box", s.phase_box.data(), 3);
@@ -63,6 +64,7 @@ void read_state(hid_t g, RunState& s) {
   s.phase = h5::read_int_attribute(g, "phase");
   s.phase_step = h5::read_int_attribute(g, "phase_step");
   s.phase_name = h5::read_string_attribute(g, "phase_name");
+  s.tau = h5::read_double_attribute(g, "tau");
   h5::read_attribute(g, "box", s.box.data(), 3);
   h5::read_attribute(g, "box_ref", s.box_ref.data(), 3);
   h5::read_attribute(g, "phase_box", s.phase_box.data(), 3);

@@ -52,6 +52,13 @@ io::CheckpointIO Simulation::write_checkpoint(const std::string& path, size_t ph
   st.phase = static_cast<std::int64_t>(phase);
   st.phase_step = phase_step;
   st.phase_name = phase < job_.phases.size() ? job_.phases[phase].name : "";
+  // tau at this step: of the phase that continues, or of the deform phase that just ended.
+  const size_t tp = phase_step > 0 || phase == 0 ? phase : phase - 1;
+  if (tp < job_.phases.size() && job_.phases[tp].kind == io::PhaseKind::Deform) {
+    const auto& ps = job_.phases[tp];
+    st.tau = phase_step > 0 ? std::min(ps.tau_begin + static_cast<double>(phase_step) * derived_.dt / ps.period, ps.tau_end)
+                            : ps.tau_end;
+  }
   st.box = box_.lengths();
   st.box_ref = box_ref_.lengths();
   st.phase_box = phase_step > 0 ? phase_box_ : box_.lengths();  // a new phase would begin here

@@ -36,6 +36,7 @@ struct RunState {
   std::int64_t phase = 0;       // index of the phase to continue (== number of phases: done)
   std::int64_t phase_step = 0;  // steps of that phase already done
   std::string phase_name;       // its name ("" when done)
+  double tau = NAN;             // tau of the element test at this step (NaN outside deform phases)
   Vec3 box = Vec3::Ones(), box_ref = Vec3::Ones(), phase_box = Vec3::Ones();
   Vec3 strain_reference = Vec3::Ones();
   bool has_strain_reference = false;  // an element test has started (tau = 0 was passed)
