@@ -41,8 +41,8 @@ void write_xdmf(const std::string& path, const std::vector<Entry>& entries) {
       << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\"/>\n"
       << "    <Geometry GeometryType=\"XYZ\">" << item("position", 3, "Float", 8) << "</Geometry>\n";
     const struct { const char* name; int width; const char* type; int prec; } attrs[] = {
-        {"radius", 1, "Float", 8}, {"velocity", 3, "Float", 8}, {"angular_velocity", 3, "Float", 8},
-        {"force", 3, "Float", 8}, {"contacts", 1, "Int", 4}, {"id", 1, "UInt", 4}};
+        {"radius", 1, "Float", 8}, {"mass", 1, "Float", 8}, {"velocity", 3, "Float", 8}, {"angular_velocity", 3, "Float", 8},
+        {"force", 3, "Float", 8}, {"contact_count", 1, "Int", 4}, {"id", 1, "UInt", 4}};
     for (const auto& a : attrs)
       x << "    <Attribute Name=\"" << a.name << "\" AttributeType=\"" << (a.width == 3 ? "Vector" : "Scalar")
         << "\" Center=\"Node\">" << item(a.name, a.width, a.type, a.prec) << "</Attribute>\n";
@@ -79,8 +79,9 @@ std::vector<Entry> list_snapshots(const std::string& dir) {
 
 }  // namespace
 
-void write_snapshot(const Comm& comm, const std::string& output_dir, std::int64_t step, double time,
-                    const Vec3& box, std::int64_t n, const std::vector<SnapshotRow>& rows) {
+void write_snapshot(const Comm& comm, const std::string& output_dir, const SnapshotInfo& info,
+                    const std::vector<SnapshotRow>& rows, const std::vector<SnapshotContact>& contacts) {
+  const std::int64_t step = info.step, n = info.particles;
   const std::string dir = output_dir + "/snapshots";
   if (comm.root()) std::filesystem::create_directories(dir);
   comm.barrier();
@@ -89,12 +90,14 @@ void write_snapshot(const Comm& comm, const std::string& output_dir, std::int64_
     const std::vector<SnapshotRow> block = rows_to_id_blocks(comm, rows, n);
     const std::int64_t begin = block_begin(n, comm.size(), comm.rank()), count = static_cast<std::int64_t>(block.size());
     std::vector<std::uint32_t> id(block.size());
-    std::vector<std::int32_t> contacts(block.size());
-    std::vector<double> x(3 * block.size()), r(block.size()), v(3 * block.size()), w(3 * block.size()), f(3 * block.size());
+    std::vector<std::int32_t> ncontact(block.size());
+    std::vector<double> x(3 * block.size()), r(block.size()), m(block.size()), v(3 * block.size()),
+        w(3 * block.size()), f(3 * block.size());
     for (size_t k = 0; k < block.size(); ++k) {
       id[k] = block[k].id;
-      contacts[k] = block[k].contacts;
+      ncontact[k] = block[k].contacts;
       r[k] = block[k].radius;
+      m[k] = block[k].mass;
       for (int a = 0; a < 3; ++a) {
         x[3 * k + a] = block[k].x[a];
         v[3 * k + a] = block[k].v[a];
@@ -102,21 +105,60 @@ void write_snapshot(const Comm& comm, const std::string& output_dir, std::int64_
         f[3 * k + a] = block[k].f[a];
       }
     }
+    // Contacts to the block of their lower id, sorted there: the file is in (a, b) order.
+    std::vector<SnapshotContact> cs = send_rows(comm, contacts, [&](const SnapshotContact& c) {
+      return block_of(c.a, n, comm.size());
+    });
+    std::sort(cs.begin(), cs.end(), [](const SnapshotContact& p, const SnapshotContact& q) {
+      return p.a != q.a ? p.a < q.a : p.b < q.b;
+    });
+    const std::int64_t M = comm.sum(static_cast<std::int64_t>(cs.size()));
+    const std::int64_t coff = comm.exscan(static_cast<std::int64_t>(cs.size()));
+    const std::int64_t cc = static_cast<std::int64_t>(cs.size());
+    std::vector<std::uint32_t> pair(2 * cs.size());
+    std::vector<double> branch(3 * cs.size()), fn(cs.size()), ft(3 * cs.size());
+    std::vector<std::uint8_t> sliding(cs.size());
+    for (size_t k = 0; k < cs.size(); ++k) {
+      pair[2 * k] = cs[k].a;
+      pair[2 * k + 1] = cs[k].b;
+      fn[k] = cs[k].fn;
+      sliding[k] = cs[k].sliding ? 1 : 0;
+      for (int a = 0; a < 3; ++a) {
+        branch[3 * k + a] = cs[k].branch[a];
+        ft[3 * k + a] = cs[k].ft[a];
+      }
+    }
     {
       h5::Handle file = h5::create_parallel(comm, path + ".tmp");
       h5::write_attribute(file.get(), "step", step);
-      h5::write_attribute(file.get(), "time", time);
-      h5::write_attribute(file.get(), "box", box.data(), 3);
+      h5::write_attribute(file.get(), "time", info.time);
+      h5::write_attribute(file.get(), "tau", info.tau);
+      h5::write_attribute(file.get(), "box", info.box.data(), 3);
       h5::write_attribute(file.get(), "particles", n);
+      h5::write_attribute(file.get(), "contacts", M);
+      h5::write_attribute(file.get(), "mu", info.mu);
+      h5::write_attribute(file.get(), "kn", info.kn);
+      h5::write_attribute(file.get(), "kt", info.kt);
       const hid_t d = H5T_NATIVE_DOUBLE;
       h5::write_rows(comm, file.get(), "id", H5T_NATIVE_UINT32, 4, n, 1, begin, count, id.data(), "particle id");
       h5::write_rows(comm, file.get(), "position", d, 8, n, 3, begin, count, x.data(), "position in [0, L)");
       h5::write_rows(comm, file.get(), "radius", d, 8, n, 1, begin, count, r.data(), "radius");
+      h5::write_rows(comm, file.get(), "mass", d, 8, n, 1, begin, count, m.data(), "mass");
       h5::write_rows(comm, file.get(), "velocity", d, 8, n, 3, begin, count, v.data(), "velocity");
       h5::write_rows(comm, file.get(), "angular_velocity", d, 8, n, 3, begin, count, w.data(), "angular velocity");
       h5::write_rows(comm, file.get(), "force", d, 8, n, 3, begin, count, f.data(), "total force");
-      h5::write_rows(comm, file.get(), "contacts", H5T_NATIVE_INT32, 4, n, 1, begin, count, contacts.data(),
+      h5::write_rows(comm, file.get(), "contact_count", H5T_NATIVE_INT32, 4, n, 1, begin, count, ncontact.data(),
                      "number of touching contacts");
+      h5::Handle g = h5::create_group(file.get(), "contacts");
+      h5::write_rows(comm, g.get(), "pair", H5T_NATIVE_UINT32, 4, M, 2, coff, cc, pair.data(),
+                     "particle ids a < b, rows sorted by (a, b)");
+      h5::write_rows(comm, g.get(), "branch", d, 8, M, 3, coff, cc, branch.data(),
+                     "x_a - x_b through the periodic image, as the force loop computed it");
+      h5::write_rows(comm, g.get(), "force_normal", d, 8, M, 1, coff, cc, fn.data(),
+                     "normal force f_n (on a, along n = branch / |branch|)");
+      h5::write_rows(comm, g.get(), "force_tangential", d, 8, M, 3, coff, cc, ft.data(), "tangential force on a");
+      h5::write_rows(comm, g.get(), "sliding", H5T_NATIVE_UINT8, 1, M, 1, coff, cc, sliding.data(),
+                     "1 if the contact slid (at the Coulomb limit) in this step; always 1 for mu = 0");
     }
   } catch (const std::runtime_error& e) {
     throw Error("snapshot " + path + ": " + e.what());

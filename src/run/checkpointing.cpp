@@ -138,6 +138,7 @@ void Simulation::write_snapshot() {
     r.contacts = contacts[static_cast<size_t>(i)];
     const Vec3 x = box_.position(store_.pos[i]);
     r.radius = store_.radius[i];
+    r.mass = store_.mass[i];
     for (int a = 0; a < 3; ++a) {
       r.x[a] = x[a];
       r.v[a] = store_.v[i][a];
@@ -145,7 +146,33 @@ void Simulation::write_snapshot() {
       r.f[a] = store_.f[i][a];
     }
   }
-  io::write_snapshot(comm_, output_dir(), step_, time_, box_.lengths(), total_particles_, rows);
+  // Each contact once (by the rank owning its lower-key particle, as the analysis counts it),
+  // oriented from the lower id.
+  std::vector<io::SnapshotContact> cs;
+  for (const ContactSample& c : samples_) {
+    if (!store_.owned(c.lo)) continue;
+    const bool flip = store_.gid[c.lo] > store_.gid[c.hi];
+    io::SnapshotContact k;
+    k.a = flip ? store_.gid[c.hi] : store_.gid[c.lo];
+    k.b = flip ? store_.gid[c.lo] : store_.gid[c.hi];
+    k.fn = c.fn;
+    k.sliding = c.sliding;
+    for (int a = 0; a < 3; ++a) {
+      k.branch[a] = flip ? -c.d[a] : c.d[a];
+      k.ft[a] = flip ? -c.ft[a] : c.ft[a];
+    }
+    cs.push_back(k);
+  }
+  io::SnapshotInfo info;
+  info.step = step_;
+  info.time = time_;
+  info.tau = snapshot_tau_;
+  info.mu = law_.mu;
+  info.kn = law_.kn;
+  info.kt = law_.kt;
+  info.box = box_.lengths();
+  info.particles = total_particles_;
+  io::write_snapshot(comm_, output_dir(), info, rows, cs);
 }
 
 }  // namespace pardem

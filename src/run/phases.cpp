@@ -252,7 +252,10 @@ void Simulation::run_phase(size_t index, std::int64_t first_step) {
         ++next_polar;
       }
     }
-    if (snapshot) write_snapshot();
+    if (snapshot) {
+      snapshot_tau_ = tau;
+      write_snapshot();
+    }
     progress(index, kk, p.steps, tau, false);
     if (criteria_met) break;
     const bool periodic = (job_.checkpoint.every_steps > 0 && step_ % job_.checkpoint.every_steps == 0) ||

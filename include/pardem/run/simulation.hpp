@@ -160,6 +160,7 @@ class Simulation {
   int polar_index_ = 0;
   double last_polar_tau_ = NAN;  // tau of the last polar output (no duplicate at a phase boundary)
   double max_inertial_ = 0.0;
+  double snapshot_tau_ = NAN;  // tau of the step being written (NaN outside deform phases)
   Timers timers_;
   double wall_start_ = 0, wall_last_progress_ = 0;
   std::int64_t progress_step_ = 0;
