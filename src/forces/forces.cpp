@@ -72,8 +72,8 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::
       if (!(out.delta[l] <= worst * amin)) {  // a new largest overlap ratio (also catches NaN)
         const double ratio = out.delta[l] / amin;
         worst = std::isnan(ratio) ? INFINITY : ratio;
-        report.worst_a = s.gid[i];
-        report.worst_b = s.gid[j];
+        report.worst_a = std::min(s.gid[i], s.gid[j]);  // messages name the lower id first
+        report.worst_b = std::max(s.gid[i], s.gid[j]);
         report.worst_delta = out.delta[l];
       }
       if constexpr (Record) {

@@ -6,7 +6,7 @@
 namespace pardem {
 
 void kick_drift(ParticleStore& s, const Box& box, const Box& box_next, double dt, bool rotation,
-                MotionReport& report) {
+                MotionReport& report, bool predict) {
   const double h = 0.5 * dt;
   const double sx = box.to_fixed(0), sy = box.to_fixed(1), sz = box.to_fixed(2);
   const double nx = box_next.to_length(0), ny = box_next.to_length(1), nz = box_next.to_length(2);
@@ -16,7 +16,7 @@ void kick_drift(ParticleStore& s, const Box& box, const Box& box_next, double dt
     const Vec3 dv = s.f[i] * (h * s.inv_mass[i]);
     const Vec3 vh = s.v[i] + dv;
     s.vh[i] = vh;
-    s.vp[i] = vh + dv;
+    s.vp[i] = predict ? Vec3(vh + dv) : vh;
     const Vec3 dx = dt * vh;
     const double d2 = dx.squaredNorm();
     if (!(d2 <= max2)) { max2 = d2; fastest = i; }
@@ -34,7 +34,7 @@ void kick_drift(ParticleStore& s, const Box& box, const Box& box_next, double dt
     for (Index i = 0; i < s.n_owned; ++i) {
       const Vec3 dw = s.t[i] * (h * s.inv_inertia[i]);
       s.wh[i] = s.w[i] + dw;
-      s.wp[i] = s.wh[i] + dw;
+      s.wp[i] = predict ? Vec3(s.wh[i] + dw) : s.wh[i];
     }
   }
   report.max_step = std::sqrt(max2);

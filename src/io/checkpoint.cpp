@@ -151,6 +151,7 @@ CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunStat
     h5::write_attribute(file.get(), "created_by", std::string("pardem-mpi ") + PARDEM_VERSION);
     h5::write_attribute(file.get(), "job_file", state.job_file);
     h5::write_attribute(file.get(), "job_text", state.job_text);
+    h5::write_attribute(file.get(), "job_overrides", state.job_overrides);
     h5::write_attribute(file.get(), "ranks", static_cast<std::int64_t>(P));
     {
       Handle g = h5::create_group(file.get(), "state");
@@ -234,6 +235,7 @@ CheckpointIO read_checkpoint(const Comm& comm, const std::string& path, RunState
       throw std::runtime_error("checkpoint format version " + std::to_string(version) + ", this pardem-mpi reads version " +
                                std::to_string(kCheckpointVersion));
     state.job_text = h5::read_string_attribute(file.get(), "job_text");
+    state.job_overrides = h5::read_string_attribute(file.get(), "job_overrides");
     state.job_file = h5::read_string_attribute(file.get(), "job_file");
     if (H5Lexists(file.get(), "state", H5P_DEFAULT) <= 0) throw std::runtime_error("group 'state' is missing");
     {

@@ -87,6 +87,8 @@ std::string check_extra(Extra extra, Value& v, Type type) {
       if (zeros == 0 || zeros == static_cast<long>(v.list.size())) return "";
       return "must be all 0 (automatic) or all >= 1, got " + list_text(v.list, type);
     }
+    case Extra::Integrator:
+      return v.s == "predictor" || v.s == "half-step" ? "" : "must be 'predictor' or 'half-step', got '" + v.s + "'";
   }
   return "";
 }
@@ -136,6 +138,8 @@ const std::vector<KeySpec<Job>>& job_keys() {
        [](Job& j, V v) { j.time.dt = v.x; }},
       {"time", "dt_over_tc", Type::Float, R('(', 0, 1, ']'), Need::Optional, nullptr,
        [](Job& j, V v) { j.time.dt_over_tc = v.x; }},
+      {"time", "integrator", Type::String, kAny, Need::Optional, "\"predictor\"",
+       [](Job& j, V v) { j.time.integrator = v.s; }, 0, Extra::Integrator},
       // default 0.1 * radius_mean and upper bound 2 * radius_mean, in job.cpp
       {"neighbors", "skin", Type::Float, kPositive, Need::Optional, nullptr,
        [](Job& j, V v) { j.neighbors.skin = v.x; }},
@@ -165,6 +169,8 @@ const std::vector<KeySpec<Job>>& job_keys() {
        [](Job& j, V v) { j.checkpoint.on_signal = v.b; }},
       {"safety", "max_overlap", Type::Float, R('(', 0, 1, ']'), Need::Optional, "0.6",
        [](Job& j, V v) { j.safety.max_overlap = v.x; }},
+      {"safety", "allow_unstable_dt", Type::Bool, kAny, Need::Optional, "false",
+       [](Job& j, V v) { j.safety.allow_unstable_dt = v.b; }},
   };
   return keys;
 }

@@ -30,6 +30,7 @@ enum class Extra {
   Kind,        // one of the phase kind names; the converted Value carries the kind in `i`
   NotAllZero,  // array with at least one non-zero element
   GridRule,    // array either all 0 or all >= 1
+  Integrator,  // "predictor" or "half-step"
 };
 
 constexpr double kInf = std::numeric_limits<double>::infinity();

@@ -13,6 +13,13 @@
 
 namespace pardem {
 
+// The --set overrides of this run, one per line: with job_text they say what was really run.
+std::string Simulation::overrides_text() const {
+  std::string s;
+  for (const auto& o : job_.overrides) s += o + "\n";
+  return s;
+}
+
 io::CheckpointIO Simulation::write_checkpoint(const std::string& path, size_t phase, std::int64_t phase_step) {
   ScopedTimer timer(timers_, Section::IO);
   std::vector<io::ParticleRow> rows(static_cast<size_t>(store_.n_owned));
@@ -71,6 +78,7 @@ io::CheckpointIO Simulation::write_checkpoint(const std::string& path, size_t ph
   st.max_inertial = max_inertial_;
   st.dt = derived_.dt;
   st.job_text = job_.text;
+  st.job_overrides = overrides_text();
   st.job_file = job_.file;
   last_write_ = io::write_checkpoint(comm_, path, st, rows, records);
   last_checkpoint_ = path;

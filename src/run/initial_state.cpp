@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <functional>
 #include <numeric>
 
@@ -189,6 +190,10 @@ void Simulation::create_initial_state() {
   Vec3 L;
   const bool gas = !job_.phases.empty() && job_.phases[0].kind == io::PhaseKind::Gas && opt_.restart.empty();
   const std::string source = opt_.restart.empty() ? job_.particles.start_from : opt_.restart;
+  if (!gas && !source.empty() && !std::filesystem::exists(source)) {
+    throw JobError(opt_.restart.empty() ? job_.locate("particles.start_from") + ": no such file " + source
+                                        : "--restart " + source + ": no such file");
+  }
   if (!opt_.restart.empty() || (!gas && io::is_hdf5_file(source))) {
     rows = checkpoint_rows(source, !opt_.restart.empty(), L, records);
   } else if (gas) {

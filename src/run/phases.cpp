@@ -127,6 +127,7 @@ void Simulation::open_time_series() {
     series_ = std::make_unique<io::TimeSeriesWriter>(path, columns(), resuming_, step_);
     if (!resuming_ || series_->rows() == 0) {
       series_->write_attribute("job_text", job_.text);
+      series_->write_attribute("job_overrides", overrides_text());
       series_->write_attribute("job_file", job_.file);
       series_->write_attribute("version", PARDEM_VERSION);
       series_->write_attribute("dt", derived_.dt);
@@ -229,7 +230,11 @@ void Simulation::run_phase(size_t index, std::int64_t first_step) {
     }
     const bool row = kk % every == 0 || kk == p.steps;
     const bool polar_due = next_polar < polar.size() && tau >= polar[next_polar];
-    const bool snapshot = job_.output.snapshot_every > 0 && (step_ + 1) % job_.output.snapshot_every == 0;
+    // Counted per phase, like the rows: with snapshot_every a multiple of the row cadence every
+    // snapshot has its time-series row (tools/pardem-recompute compares them).
+    const bool snapshot = job_.output.snapshot_every > 0 && kk % job_.output.snapshot_every == 0;
+    current_phase_ = index;
+    current_phase_step_ = k;  // (if this step blows up, the emergency checkpoint is of its start)
     step(L, row || polar_due || snapshot);
     ++steps_done_;
     if (row || polar_due) {

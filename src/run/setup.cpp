@@ -91,7 +91,10 @@ void Simulation::check_physics() {
   d.dt_bound = 2.0 / (std::sqrt(12.0) * omega);
   if (damping_.translational > 0) d.dt_bound = std::min(d.dt_bound, 2.0 * d.m_min / damping_.translational);
   const std::string key = absolute ? "time.dt" : "time.dt_over_tc";
-  if (!(d.dt <= d.dt_bound)) {
+  if (!(d.dt <= d.dt_bound) && job_.safety.allow_unstable_dt) {
+    log_warn(format("%s: dt = %.4g is above the stability bound %.4g (safety.allow_unstable_dt = true): "
+                    "the run is stopped when the growth is detected", job_.locate(key).c_str(), d.dt, d.dt_bound));
+  } else if (!(d.dt <= d.dt_bound)) {
     throw JobError(format("%s: dt = %.4g (dt/tc_min = %.4g) is above the stability bound %.4g "
                           "(dt/tc_min = %.4g) for the lightest pair; use a smaller time step",
                           job_.locate(key).c_str(), d.dt, d.dt / d.tc_min, d.dt_bound,

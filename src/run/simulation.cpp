@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <climits>
+#include <cstdlib>
+#include <cstring>
 #include <cmath>
 #include <numeric>
 
@@ -17,6 +19,7 @@ namespace pardem {
 Simulation::Simulation(const Comm& comm, io::Job job, RunOptions options)
     : comm_(comm), job_(std::move(job)), opt_(std::move(options)) {
   log_set_rank(comm_.rank());
+  if (const char* spec = std::getenv("PARDEM_TEST_INJECT")) inject_ = spec;
   wall_start_ = wall_last_progress_ = wall_seconds();
   create_initial_state();
   // A checkpoint brings the keys, reference positions and forces of its step: reusing them (not
@@ -92,7 +95,7 @@ void Simulation::step(const Vec3& next_box, bool record) {
   {
     ScopedTimer t(timers_, Section::Integrate);
     const Box next(next_box);
-    kick_drift(store_, box_, next, dt, rotation, motion);
+    kick_drift(store_, box_, next, dt, rotation, motion, job_.time.integrator != "half-step");
     box_ = next;  // affine: the fractional positions follow the box
   }
   // One reduction decides everything global: rebuild, blow-up, signal (any rank), and a wall-time
@@ -113,7 +116,7 @@ void Simulation::step(const Vec3& next_box, bool record) {
     if (non_finite_) {
       const Index i = first_non_finite(store_);
       const Vec3 x = box_.position(store_.pos[i]);
-      msg = format("non-finite state at step %lld (t = %.6g): particle %u at (%.6g, %.6g, %.6g) has "
+      msg = format("non-finite state after step %lld (t = %.6g): particle %u at (%.6g, %.6g, %.6g) has "
                    "v = (%.4g, %.4g, %.4g), f = (%.4g, %.4g, %.4g); dt = %.4g = tc_min / %.4g",
                    static_cast<long long>(step_), time_, store_.gid[i], x[0], x[1], x[2],
                    store_.v[i][0], store_.v[i][1], store_.v[i][2], store_.f[i][0], store_.f[i][1],
@@ -152,6 +155,7 @@ void Simulation::step(const Vec3& next_box, bool record) {
   }
   ++step_;
   time_ += dt;
+  inject_fault();
 }
 
 void Simulation::stop_numerical(bool mine, const std::string& message) {
@@ -161,7 +165,32 @@ void Simulation::stop_numerical(bool mine, const std::string& message) {
   MPI_Bcast(&n, 1, MPI_INT, who, comm_.raw());
   std::string text = comm_.rank() == who ? message : std::string(static_cast<size_t>(n), ' ');
   MPI_Bcast(text.data(), n, MPI_CHAR, who, comm_.raw());
+  // The state as it is, for a post-mortem (every rank is here: the decision was collective).
+  if (opt_.write_files) {
+    const std::string path = output_dir() + "/checkpoint-emergency.h5";
+    try {
+      write_checkpoint(path, current_phase_, current_phase_step_);
+      text += "; the state is in " + path;
+    } catch (const std::exception& e) {
+      text += std::string("; no emergency checkpoint: ") + e.what();
+    }
+  }
   throw NumericalError("numerical blow-up: " + text);
+}
+
+// Test hook PARDEM_TEST_INJECT=STEP:velocity|force: after step STEP, the owner of particle 0 gets
+// a NaN velocity or an infinite force, so tests can check that the run stops within one step.
+void Simulation::inject_fault() {
+  if (inject_.empty()) return;
+  const long at = std::atol(inject_.c_str());
+  if (step_ != at) return;
+  const bool force = inject_.find("force") != std::string::npos;
+  for (Index i = 0; i < store_.n_owned; ++i) {
+    if (store_.gid[i] != 0) continue;
+    if (force) store_.f[i][1] = INFINITY;
+    else store_.v[i][0] = NAN;
+    non_finite_ = true;
+  }
 }
 
 AnalysisContext Simulation::analysis_context() const {

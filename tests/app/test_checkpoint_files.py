@@ -213,8 +213,9 @@ cases.append(("missing file", os.path.join(bad, "nothing.h5"), "no such file"))
 for what, path, message in cases:
     out = os.path.join(bad, "out-" + what.replace(" ", "-"))
     r = pardem(job, "--output", out, "--restart", path)
-    check(r.returncode == 4 and message in r.stderr and path in r.stderr,
-          "%s: exit 4 and '%s' (got %d: %s)" % (what, message, r.returncode, r.stderr.strip()[:200]))
+    want = 2 if what == "missing file" else 4  # a file that is not there is a command-line mistake
+    check(r.returncode == want and message in r.stderr and path in r.stderr,
+          "%s: exit %d and '%s' (got %d: %s)" % (what, want, message, r.returncode, r.stderr.strip()[:200]))
     check(not os.path.exists(out), "%s: nothing written" % what)
 
 # Branching: unloading only, from the loaded state.

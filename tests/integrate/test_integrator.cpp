@@ -15,10 +15,10 @@ namespace {
 // and the global error shows the scheme's order without contact-onset kinks.
 io::Job lattice_job(const std::string& dir, const std::string& name, double dt, double mu,
                     double gamma_n, double gamma_t, double bt, double br, double speed,
-                    double delta = 0.01) {
+                    double delta = 0.01, const char* integrator = "predictor") {
   std::ostringstream s;
   s << test::paper_law(mu, gamma_n, gamma_t) << "[damping]\ntranslational = " << bt
-    << "\nrotational = " << br << "\n[time]\ndt = " << dt
+    << "\nrotational = " << br << "\n[time]\ndt = " << dt << "\nintegrator = \"" << integrator << "\""
     << "\n[neighbors]\nskin = 0.1\n[[phase]]\nname = \"run\"\nkind = \"relax\"\nduration = 100.0\n";
   const double d = 2.0 - delta;
   return test::particle_job(dir, name, Vec3(4 * d, 4 * d, 4 * d), test::cubic_lattice(4, 1.0, d, speed), s.str());
@@ -64,6 +64,33 @@ TEST(Integrator, SecondOrderWithDissipativeForces) {
   }
   if (getenv("PARDEM_TEST_VERBOSE"))
     for (int k = 0; k < 4; ++k) printf("dt = tc/%d: position error %.3e, velocity error %.3e\n", per_tc[k], ex[k], ev[k]);
+}
+
+// The usual DEM scheme (dashpots from the half-step velocity: time.integrator = "half-step", as in
+// LAMMPS and LIGGGHTS) converges at first order with the same dissipation: the error halves.
+TEST(Integrator, HalfStepDashpotsAreFirstOrder) {
+  const std::string dir = test::scratch_dir("order-half");
+  const double t_end = 5.0 * 0.6431;
+  // Strong (still underdamped: eta/omega0 = 0.024) dissipation, so that its error dominates.
+  auto run = [&](int per_tc, const char* integrator) {
+    Comm comm;
+    Simulation sim(comm, lattice_job(dir, "order", t_end / (5 * per_tc), 10.0, 1000, 200, 1000, 200, 1e-4, 0.01, integrator),
+                   test::quiet_options());
+    return std::make_pair(run_steps(sim, 5 * per_tc), sim.box());
+  };
+  const auto [ref, box] = run(2560, "predictor");  // exact to well below the errors compared
+  double e[3], p[3];
+  const int per_tc[3] = {40, 80, 160};
+  for (int k = 0; k < 3; ++k) {
+    e[k] = test::max_distance(box, run(per_tc[k], "half-step").first, ref);
+    p[k] = test::max_distance(box, run(per_tc[k], "predictor").first, ref);
+  }
+  if (getenv("PARDEM_TEST_VERBOSE"))
+    for (int k = 0; k < 3; ++k) printf("dt = tc/%d: half-step %.3e, predictor %.3e\n", per_tc[k], e[k], p[k]);
+  EXPECT_NEAR(e[0] / e[1], 2.0, 0.25);
+  EXPECT_NEAR(e[1] / e[2], 2.0, 0.25);
+  EXPECT_NEAR(p[1] / p[2], 4.0, 0.6);
+  EXPECT_GT(e[2], 5.0 * p[2]);  // at the same dt the predictor is far more accurate
 }
 
 // Total momentum stays at its initial value (zero) to round-off, with friction and all contact

@@ -114,6 +114,31 @@ inline std::vector<io::ParticleRecord> cubic_lattice(int n, double a, double d, 
   return p;
 }
 
+// A face-centred cubic lattice of n^3 cells (4 n^3 spheres of radius a) whose nearest neighbors
+// are d < 2a apart (12 overlapping contacts each): unlike the simple cubic lattice it has no
+// floppy shear modes, so small vibrations never open a contact.
+inline std::vector<io::ParticleRecord> fcc_lattice(int n, double a, double d, double speed, std::uint64_t seed = 1) {
+  const double c = d * std::sqrt(2.0);  // cubic cell edge
+  const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
+  std::vector<io::ParticleRecord> p;
+  Random rng(seed);
+  Vec3 mean = Vec3::Zero();
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        for (const auto& b : basis) {
+          io::ParticleRecord r;
+          r.id = static_cast<GlobalId>(p.size());
+          r.radius = a;
+          r.x = c * Vec3(i + b[0] + 0.25, j + b[1] + 0.25, k + b[2] + 0.25);
+          r.v = speed * Vec3(rng.normal(), rng.normal(), rng.normal());
+          mean += r.v;
+          p.push_back(r);
+        }
+  for (auto& r : p) r.v -= mean / static_cast<double>(p.size());
+  return p;
+}
+
 // Largest distance between the particles of two gathered states (by id).
 inline double max_distance(const Box& box, const std::vector<ParticleState>& a,
                            const std::vector<ParticleState>& b) {

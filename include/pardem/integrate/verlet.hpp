@@ -9,6 +9,9 @@
 // the usual "forces from the half-step velocity" is first order (tests/integrate: error ratios).
 // Positions are fixed-point fractions: the drift converts dt*vh with the box of the drift, then
 // the box changes (affine remap; velocities are peculiar and unchanged).
+// `predict = false` gives the usual DEM scheme of LAMMPS and LIGGGHTS instead (vp = vh: dashpots
+// from the half-step velocity), first order in the dissipative terms; kept for comparison
+// (job key time.integrator = "half-step", docs/accuracy.md).
 #include "pardem/box/box.hpp"
 #include "pardem/particles/particle_store.hpp"
 
@@ -23,7 +26,7 @@ struct MotionReport {
 // Drift in `box` (the box of this step), then report displacements in `box_next` (the box the
 // particles follow affinely at the end of the step).
 void kick_drift(ParticleStore& s, const Box& box, const Box& box_next, double dt, bool rotation,
-                MotionReport& report);
+                MotionReport& report, bool predict = true);
 // Returns the index of the first owned particle whose new velocity or force is not finite, or -1.
 Index kick(ParticleStore& s, double dt, bool rotation);
 // Largest displacement of an owned particle since the last rebuild (pos_ref), in the given box.

@@ -43,7 +43,7 @@ struct RunState {
   std::array<std::uint64_t, 4> rng{};
   std::int64_t steps_done = 0, polar_index = 0;
   double last_polar_tau = NAN, max_inertial = 0, dt = 0;
-  std::string job_text, job_file;
+  std::string job_text, job_overrides, job_file;  // the job file, and the --set overrides run with it
   std::int64_t particles = 0, contacts = 0;  // totals in the file
 };
 

@@ -71,7 +71,9 @@ struct Job {
   struct Time {
     double dt = 0.0;          // absolute time step, or
     double dt_over_tc = 0.0;  // dt as a fraction of the smallest pair's contact duration
-  } time;                     // exactly one of the two is non-zero
+                              // (exactly one of dt and dt_over_tc is non-zero)
+    std::string integrator = "predictor";  // or "half-step" (dissipation from mid-step velocities)
+  } time;
 
   struct Neighbors {
     double skin = 0.0;  // Verlet skin (length)
@@ -101,6 +103,8 @@ struct Job {
   struct Safety {
     double max_overlap = 0.6;  // stop if delta / min(a_i, a_j) exceeds this (the paper's
                                // compression to v = 0.82 reaches about 0.5)
+    bool allow_unstable_dt = false;  // run with dt above the stability bound (experts, tests):
+                                     // a blow-up is then caught by the checks while it grows
   } safety;
 
   std::vector<PhaseSpec> phases;

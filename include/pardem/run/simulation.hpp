@@ -102,6 +102,9 @@ class Simulation {
   void write_row(size_t phase, double tau, const Vec3& rate, const GlobalQuantities& g);
   void write_polar(size_t phase, double tau, const PolarDistribution& p);
   [[noreturn]] void stop_numerical(bool mine, const std::string& message);
+  void inject_fault();
+  std::string overrides_text() const;
+  std::string inject_;  // test hook PARDEM_TEST_INJECT, read once per simulation
   AnalysisContext analysis_context() const;
   std::vector<io::Column> columns() const;
   void progress(size_t phase, std::int64_t k, std::int64_t steps, double tau, bool force);
@@ -130,6 +133,8 @@ class Simulation {
   // Where the run starts: a checkpoint (restart or branch), and the phase to resume.
   bool from_checkpoint_ = false, resuming_ = false, records_pending_ = false, has_reference_ = false;
   size_t resume_phase_ = 0;
+  size_t current_phase_ = 0;                 // where the run is (for an emergency checkpoint)
+  std::int64_t current_phase_step_ = 0;
   std::int64_t resume_step_ = 0;
   double checkpoint_dt_ = 0.0;
   Vec3 phase_box_ = Vec3::Ones();  // the box when the current phase began

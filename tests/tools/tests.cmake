@@ -1,0 +1,16 @@
+# The Python tools (tools/pardem_tools, tools/pardem-recompute, -figures, -summary).
+# tools_runs is a fixture: small real runs on 2 ranks that the recompute and figure tests read.
+set(_tools_scratch ${CMAKE_CURRENT_BINARY_DIR}/scratch-tools)
+add_test(NAME tools_runs COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/make_runs.py
+         $<TARGET_FILE:pardem-mpi> ${PROJECT_SOURCE_DIR} ${_tools_scratch})
+set_tests_properties(tools_runs PROPERTIES FIXTURES_SETUP tools_runs TIMEOUT 600 PROCESSORS 2)
+add_test(NAME tools_recompute COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_recompute.py
+         ${PROJECT_SOURCE_DIR} ${_tools_scratch})
+set_tests_properties(tools_recompute PROPERTIES FIXTURES_REQUIRED tools_runs TIMEOUT 600 PROCESSORS 2)
+add_test(NAME tools_figures_summary COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_figures_summary.py
+         ${PROJECT_SOURCE_DIR} ${_tools_scratch})
+set_tests_properties(tools_figures_summary PROPERTIES FIXTURES_REQUIRED tools_runs TIMEOUT 300)
+foreach(_t polar_isotropic harmonics exact_sums)
+  add_test(NAME tools_${_t} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_${_t}.py ${PROJECT_SOURCE_DIR})
+  set_tests_properties(tools_${_t} PROPERTIES TIMEOUT 120)
+endforeach()

@@ -1,0 +1,15 @@
+"""Post-processing tools for pardem-mpi runs (Imole et al., Powders & Grains 2013 reproduction).
+
+Import after ``sys.path.insert(0, "<repo>/tools")``. Modules:
+
+- ``timeseries``: a run's ``timeseries.h5`` as numpy arrays, job parameters, row selections, polar groups;
+- ``snapshot``: a snapshot's particles and contacts (each MPI rank can read only its slice of contacts);
+- ``exact``: exact, order-independent float sums (the Python twin of the engine's ExactAccumulator);
+- ``invariants``: pressure, sqrt(3 J2) deviatoric magnitudes and signs of stress/fabric tensors;
+- ``polar``: the 18-bin theta = arccos(n_z) binning and its densities;
+- ``recompute``: stress, fabric, coordination, contact classes and polar data from a snapshot, in
+  parallel with mpi4py, compared with the engine's on-the-fly values (CLI ``tools/pardem-recompute``);
+- ``harmonics``: the low-order Legendre fit a0 (1 + a2 P2 + a4 P4) of a polar distribution;
+- ``figures``: the paper's figures 1-4 and extras (CLI ``tools/pardem-figures``);
+- ``summary``: a run's key numbers (CLI ``tools/pardem-summary``).
+"""
