@@ -134,7 +134,9 @@ def fig_p_c(runs, iso):
     fig, (ap, ac) = plt.subplots(1, 2, figsize=(11, 4.5))
     for r, style, kind in [(r, "-", "uniaxial") for r in runs] + [(r, "--", "isotropic") for r in iso]:
         ts = r.ts
-        rows = ts.loading if kind == "uniaxial" else ts.last_phase_rows("isotropic")
+        # An isotropic branch is either a deform phase with equal weights (its loading half, as in
+        # jobs/isotropic-mu*.toml) or an isotropic phase.
+        rows = ts.loading if kind == "uniaxial" or ts.loading.any() else ts.last_phase_rows("isotropic")
         if not rows.any():
             note("%s (%s): no rows for this curve" % (r.label, kind))
             continue
