@@ -39,7 +39,9 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 # variants and inlining decisions would otherwise round differently). No -ffast-math anywhere.
 add_compile_options(-ffp-contract=off)
 # '#pragma omp simd' on the batched contact law (vectorisation only: no OpenMP runtime).
-add_compile_options(-fopenmp-simd -fno-math-errno)  # errno from sqrt blocks vectorisation; results are unchanged
+# errno from sqrt, and FP traps (which we never use), block the vectorisation of the contact law;
+# neither option changes a computed value.
+add_compile_options(-fopenmp-simd -fno-math-errno -fno-trapping-math)
 if(PARDEM_NATIVE)
   add_compile_options(-march=native)
 endif()

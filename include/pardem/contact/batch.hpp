@@ -66,9 +66,11 @@ void contact_batch(const LawParams& p, double dt, int count, BatchIn& in, BatchO
       const double xi2 = (xx * xx + xy * xy) + xz * xz;
       const double px = xx - nx * ndx, py = xy - ny * ndx, pz = xz - nz * ndx;
       const double pp = (px * px + py * py) + pz * pz;
-      const bool rescale = ndx != 0.0 && ndx * ndx > 1e-12 * xi2;
-      const double q = pp > 0.0 ? xi2 / pp : 0.0;
-      const double scale = rescale ? std::sqrt(q) : 1.0;
+      // Divisions and roots run on every lane with a safe operand, then the result is selected:
+      // a conditional division would keep the loop scalar on SIMD sets without masks (AVX2).
+      const bool rescale = (ndx != 0.0) & (ndx * ndx > 1e-12 * xi2);
+      const double root = std::sqrt(xi2 / (pp > 0.0 ? pp : 1.0));
+      const double scale = rescale ? (pp > 0.0 ? root : 0.0) : 1.0;
       xx = px * scale + vhx * dt;
       xy = py * scale + vhy * dt;
       xz = pz * scale + vhz * dt;
@@ -88,7 +90,8 @@ void contact_batch(const LawParams& p, double dt, int count, BatchIn& in, BatchO
       const double limit = mu * (fn > 0.0 ? fn : 0.0);
       const double t2 = (tx * tx + ty * ty) + tz * tz;
       const bool slide = t2 > limit * limit;
-      const double factor = slide ? limit / std::sqrt(t2) : 1.0;
+      const double shrink = limit / std::sqrt(slide ? t2 : 1.0);  // (t2 > 0 whenever slide)
+      const double factor = slide ? shrink : 1.0;
       const double sx2 = tx * factor, sy2 = ty * factor, sz2 = tz * factor;
       double rx, ry, rz;  // the spring that gives exactly the limited force
       if constexpr (Damping) {
@@ -96,10 +99,11 @@ void contact_batch(const LawParams& p, double dt, int count, BatchIn& in, BatchO
       } else {
         rx = -sx2 / kt; ry = -sy2 / kt; rz = -sz2 / kt;
       }
-      if (!have_kt) { rx = 0.0; ry = 0.0; rz = 0.0; }
-      in.xi[0][l] = slide ? rx : xx;
-      in.xi[1][l] = slide ? ry : xy;
-      in.xi[2][l] = slide ? rz : xz;
+      // Selects, not branches, so that every instruction set vectorises the loop.
+      const bool reset = slide & have_kt;  // (& not &&: no branch)
+      in.xi[0][l] = reset ? rx : (slide ? 0.0 : xx);
+      in.xi[1][l] = reset ? ry : (slide ? 0.0 : xy);
+      in.xi[2][l] = reset ? rz : (slide ? 0.0 : xz);
       tx = sx2; ty = sy2; tz = sz2;
       out.ft[0][l] = tx; out.ft[1][l] = ty; out.ft[2][l] = tz;
       out.sliding[l] = slide ? 1 : 0;
