@@ -135,8 +135,8 @@ void Halo::forward(ParticleStore& s, bool friction) {
   const unsigned groups = kForward | (friction ? kForwardFriction : 0u);
   const size_t bytes = s.packed_size(groups);
   const size_t n = nbr_.size();
-  std::vector<MPI_Request> req;
-  req.reserve(2 * n);
+  std::vector<MPI_Request>& req = requests_;  // kept between steps: no allocation per step
+  req.clear();
   for (size_t k = 0; k < n; ++k) {
     rbuf_[k].resize(static_cast<size_t>(recv_count_[k]) * bytes);
     req.emplace_back();

@@ -87,6 +87,8 @@ std::string check_extra(Extra extra, Value& v, Type type) {
       if (zeros == 0 || zeros == static_cast<long>(v.list.size())) return "";
       return "must be all 0 (automatic) or all >= 1, got " + list_text(v.list, type);
     }
+    case Extra::Kernel:
+      return v.s == "auto" || v.s == "general" ? "" : "must be 'auto' or 'general', got '" + v.s + "'";
     case Extra::Integrator:
       return v.s == "predictor" || v.s == "half-step" ? "" : "must be 'predictor' or 'half-step', got '" + v.s + "'";
   }
@@ -129,6 +131,8 @@ const std::vector<KeySpec<Job>>& job_keys() {
        [](Job& j, V v) { j.contact.gamma_t = v.x; }},
       {"contact", "mu", Type::Float, kNonNegative, Need::Optional, "0.0",
        [](Job& j, V v) { j.contact.mu = v.x; }},
+      {"contact", "kernel", Type::String, kAny, Need::Optional, "\"auto\"",
+       [](Job& j, V v) { j.contact.kernel = v.s; }, 0, Extra::Kernel},
       {"damping", "translational", Type::Float, kNonNegative, Need::Optional, "0.0",
        [](Job& j, V v) { j.damping.translational = v.x; }},
       {"damping", "rotational", Type::Float, kNonNegative, Need::Optional, "0.0",

@@ -31,6 +31,7 @@ enum class Extra {
   NotAllZero,  // array with at least one non-zero element
   GridRule,    // array either all 0 or all >= 1
   Integrator,  // "predictor" or "half-step"
+  Kernel,      // "auto" or "general"
 };
 
 constexpr double kInf = std::numeric_limits<double>::infinity();

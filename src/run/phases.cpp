@@ -1,5 +1,7 @@
 // Running the phases of a job: box paths, output cadence, relaxation criteria, progress lines,
 // and the time-series columns (declared once, here, for the writer and the row builder alike).
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -339,7 +341,22 @@ void Simulation::final_report() {
   comm_.max_inplace(mx);
   const std::int64_t ghosts = comm_.sum(static_cast<std::int64_t>(store_.n_ghost()));
   const std::int64_t pairs = comm_.sum(pairs_evaluated_), touching = comm_.sum(pairs_touching_);
+  // Halo and memory per rank (min / mean / max), for docs/performance.md's scaling model.
+  const std::int64_t g = store_.n_ghost();
+  const std::int64_t gmin = -comm_.max(-g), gmax = comm_.max(g);
+  const std::int64_t nbr = comm_.max(static_cast<std::int64_t>(dec_->neighbor_ranks().size()));
+  const double fwd = static_cast<double>(halo_->stats().bytes_forward) / std::max<double>(1.0, double(step_));
+  const double fwd_max = comm_.max(fwd);
+  struct rusage ru {};
+  getrusage(RUSAGE_SELF, &ru);
+  const std::int64_t rss = static_cast<std::int64_t>(ru.ru_maxrss) * 1024;  // Linux: kB
+  const std::int64_t rss_max = comm_.max(rss), rss_sum = comm_.sum(rss);
   if (opt_.quiet) return;
+  log_info(format("halo: ghosts per rank %lld / %.0f / %lld (min / mean / max), up to %lld neighbor ranks, "
+                  "%.0f bytes sent per step by the busiest rank", static_cast<long long>(gmin),
+                  double(ghosts) / comm_.size(), static_cast<long long>(gmax), static_cast<long long>(nbr), fwd_max));
+  log_info(format("memory: max resident %.1f MB per rank (largest), %.1f MB in all, %.0f bytes per particle",
+                  rss_max / 1e6, rss_sum / 1e6, double(rss_sum) / total_particles_));
   const std::int64_t steps = steps_done_ - steps_at_start_;  // by this process (a restart continues)
   log_info(format("done: %lld steps in %.3f s wall, %.4g particle-steps/s (%.4g per rank), "
                   "%lld rebuilds, %lld ghosts, max inertial number in deform phases %.3g",

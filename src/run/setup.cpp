@@ -65,7 +65,8 @@ void Simulation::check_physics() {
   d.mean = contact::normal_timing(law_, mass(d.r_mean), mass(d.r_mean));
   d.largest = contact::normal_timing(law_, mass(d.r_max), mass(d.r_max));
   d.tangential_smallest = contact::tangential_timing(law_, d.m_min, d.m_min);
-  d.kernel = opt_.force_general_kernel ? KernelChoice::general() : KernelChoice::for_scene(law_);
+  d.kernel = opt_.force_general_kernel || job_.contact.kernel == "general" ? KernelChoice::general()
+                                                                          : KernelChoice::for_scene(law_);
 
   if (d.smallest.overdamped) {
     throw JobError(format("%s: the smallest pair (r = %.4g) is overdamped: eta = gamma_n/(2 m_red) "

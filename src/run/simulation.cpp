@@ -3,6 +3,7 @@
 #include "pardem/run/simulation.hpp"
 
 #include <algorithm>
+#include <array>
 #include <climits>
 #include <cstdlib>
 #include <cstring>
@@ -102,11 +103,11 @@ void Simulation::step(const Vec3& next_box, bool record) {
   // checkpoint (rank 0's clock).
   const bool wall_due = comm_.root() && job_.checkpoint.every_minutes > 0 &&
                         wall_seconds() - wall_last_checkpoint_ >= 60.0 * job_.checkpoint.every_minutes;
-  std::vector<double> red{motion.max_displacement, motion.max_step,
-                          force_report_.max_overlap_ratio, non_finite_ ? 1.0 : 0.0,
-                          signal_pending() ? 1.0 : 0.0, wall_due ? 1.0 : 0.0};
-  const std::vector<double> mine = red;
-  comm_.max_inplace(red);
+  std::array<double, 6> red{motion.max_displacement, motion.max_step,
+                             force_report_.max_overlap_ratio, non_finite_ ? 1.0 : 0.0,
+                             signal_pending() ? 1.0 : 0.0, wall_due ? 1.0 : 0.0};
+  const std::array<double, 6> mine = red;  // (no allocation in the step loop)
+  MPI_Allreduce(MPI_IN_PLACE, red.data(), static_cast<int>(red.size()), MPI_DOUBLE, MPI_MAX, comm_.raw());
 
   stop_requested_ = red[4] > 0;
   wall_checkpoint_due_ = red[5] > 0;

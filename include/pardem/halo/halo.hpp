@@ -45,6 +45,7 @@ class Halo {
   std::vector<std::vector<Index>> send_list_; // per neighbor: owned indices sent as ghosts
   std::vector<Index> recv_begin_, recv_count_;
   std::vector<std::vector<char>> sbuf_, rbuf_;
+  std::vector<MPI_Request> requests_;
   HaloStats stats_;
 };
 

@@ -61,6 +61,7 @@ struct Job {
 
   struct Contact {
     double kn = 0, kt = 0, gamma_n = 0, gamma_t = 0, mu = 0;
+    std::string kernel = "auto";  // "auto": the variant the scene needs; "general": every term
   } contact;
 
   struct Damping {

@@ -1,0 +1,170 @@
+#!/usr/bin/python3
+"""Halo volume and messages per rank against the rank count: measured (pardem-mpi on the paper's
+packing, 1..8 ranks, oversubscribed on this machine: sizes, not times) and modelled, and the
+weak and strong scaling this predicts on a cluster (docs/performance.md).
+
+Model. A rank of a px x py x pz Cartesian grid owns a cuboid l_a = L_a / p_a; along every cut axis
+it holds ghosts in a layer h = 2 r_max + skin on both sides (axes that are not cut are periodic
+within the rank: no ghosts). With particle density n = N / V:
+    ghosts per rank  G = n [ prod_a (l_a + 2 h [p_a > 1]) - prod_a l_a ]
+    messages per step = 2 x (neighbor ranks): 2 (slabs), up to 26 x 2 (3-D grid)
+    bytes per step    = G x 120 (position and the four velocity vectors of a ghost, with friction)
+Time per step on P ranks (per-particle and per-ghost costs measured here; latency assumed):
+    T = (N/P) c_p + G (c_g + c_dup) + 2 nbr t_lat + t_allreduce log2(P)
+c_p: step time per owned particle on 1 rank; c_g: pack/send/unpack per ghost; c_dup: the pair work
+a ghost adds (pairs across ranks are computed on both sides, ~half a particle's contacts).
+
+usage: tools/bench/halo_scaling.py [--packing CSV] [--ranks 1,2,3,4,6,8] [--steps 300]
+"""
+import argparse
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+
+def env():
+    e = dict(os.environ)
+    if os.getuid() == 0:
+        e.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    e.update(OMPI_MCA_rmaps_base_oversubscribe="1", OMPI_MCA_btl="self,vader")
+    return e
+
+
+def packing(path):
+    """The packing: prepared by tools/bench/peers.py (cached) or given."""
+    if path:
+        return path
+    import glob
+    hits = sorted(glob.glob("/tmp/bench-work/peers/prep/n9261-*/out/particles-relax.csv"))
+    if hits:
+        return hits[0]
+    subprocess.run([os.path.join(ROOT, "tools/bench/peers.py"), "--steps", "100", "--repeats", "1", "--ranks", "1",
+                    "--codes", "pardem"], check=True, env=env())
+    return sorted(glob.glob("/tmp/bench-work/peers/prep/n9261-*/out/particles-relax.csv"))[0]
+
+
+def job(csv, steps):
+    text = open(os.path.join(ROOT, "jobs/uniaxial.toml")).read()
+    head = text[: text.index("[[phase]]")].replace("progress_seconds = 10.0", "progress_seconds = 0.0")
+    head = re.sub(r"(?ms)^\[particles\].*?(?=^\[contact\])", '[particles]\nstart_from = "%s"\ndensity = 2000.0\n\n' % csv, head)
+    return head + ('[[phase]]\nname = "bench"\nkind = "deform"\ndirection = [0.0, 0.0, 1.0]\nvolume_fraction_max = 0.82\n'
+                   'period = 2500.0\ntau_end = %.10f\n' % (steps * 0.0092025057017632 / 2500.0))
+
+
+def model(L, n_particles, h, dims):
+    V = L[0] * L[1] * L[2]
+    n = n_particles / V
+    l = [L[a] / dims[a] for a in range(3)]
+    grown = 1.0
+    for a in range(3):
+        grown *= l[a] + (2 * h if dims[a] > 1 else 0.0)
+    return n * (grown - l[0] * l[1] * l[2])
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--packing")
+    ap.add_argument("--ranks", default="1,2,3,4,6,8")
+    ap.add_argument("--steps", type=int, default=300)
+    ap.add_argument("--out", default=os.path.join(ROOT, "tools/bench/results/halo-scaling"))
+    ap.add_argument("--latency", type=float, default=2e-6, help="assumed network latency per message (s)")
+    args = ap.parse_args()
+    csv = packing(args.packing)
+    box = [float(x) for x in open(csv).readline().split()[2:5]]
+    work = "/tmp/bench-work/halo"
+    os.makedirs(work, exist_ok=True)
+    open(os.path.join(work, "job.toml"), "w").write(job(csv, args.steps))
+    rows = []
+    for p in [int(x) for x in args.ranks.split(",")]:
+        out = subprocess.run(["mpirun", "-np", str(p), os.path.join(ROOT, "build/bin/pardem-mpi"), "job.toml", "--output", "out"],
+                             cwd=work, capture_output=True, text=True, env=env()).stdout
+        dims = [int(x) for x in re.search(r"cartesian (\d+) x (\d+) x (\d+)", out).groups()]
+        n = int(re.search(r"N = (\d+)", out).group(1))
+        rmax = float(re.search(r"radii \[[0-9.]+, ([0-9.]+)\]", out).group(1))
+        skin = float(re.search(r"neighbor skin ([0-9.]+)", out).group(1))
+        g = re.search(r"ghosts per rank (\d+) / ([0-9.]+) / (\d+).*up to (\d+) neighbor ranks, ([0-9.]+) bytes", out)
+        t = re.search(r"done: (\d+) steps in ([0-9.]+) s wall", out)
+        halo_s = float(re.search(r"halo ([0-9.]+)/([0-9.]+)", out).group(2))
+        mem = re.search(r"memory: max resident ([0-9.]+) MB per rank", out)
+        rows.append(dict(ranks=p, dims=dims, n=n, ghosts_min=int(g.group(1)), ghosts_mean=float(g.group(2)),
+                         ghosts_max=int(g.group(3)), neighbors=int(g.group(4)), bytes_per_step=float(g.group(5)),
+                         model=model(box, n, 2 * rmax + skin, dims), steps=int(t.group(1)), wall=float(t.group(2)),
+                         halo_s=halo_s, rss_mb=float(mem.group(1))))
+        r = rows[-1]
+        print("P = %d (%s): ghosts/rank %.0f (model %.0f), %d neighbors, %.0f B/step" %
+              (p, "x".join(map(str, dims)), r["ghosts_mean"], r["model"], r["neighbors"], r["bytes_per_step"]), flush=True)
+    # Costs from the 1- and 2-rank runs (this machine; oversubscribed larger counts are not timed).
+    one = rows[0]
+    c_p = one["wall"] / one["steps"] / one["n"]
+    two = next((r for r in rows if r["ranks"] == 2), None)
+    c_g = (two["halo_s"] / two["steps"]) / max(two["ghosts_mean"], 1.0) if two else 5e-8
+    c_dup = 0.5 * c_p  # a ghost brings about half a particle's pair work (pairs computed on both sides)
+    lines = ["# Halo volume and scaling of pardem-mpi", "",
+             "Packing: %s (N = %d, box %.4g x %.4g x %.4g), `tools/bench/halo_scaling.py`; h = 2 r_max + skin." %
+             (csv, one["n"], *box), "",
+             "| ranks | grid | ghosts per rank (min / mean / max) | model | neighbor ranks | bytes sent per step (busiest rank) | max RSS per rank (MB) |",
+             "|---:|---|---|---:|---:|---:|---:|"]
+    for r in rows:
+        lines.append("| %d | %s | %d / %.0f / %d | %.0f | %d | %.0f | %.0f |" % (
+            r["ranks"], " x ".join(map(str, r["dims"])), r["ghosts_min"], r["ghosts_mean"], r["ghosts_max"], r["model"],
+            r["neighbors"], r["bytes_per_step"], r["rss_mb"]))
+    lines += ["", "Costs measured here: c_p = %.3g s per particle-step (1 rank), c_g = %.3g s per ghost per step "
+              "(halo time on 2 ranks / ghosts), c_dup = c_p/2; assumed latency %.1g s per message, allreduce %.1g s "
+              "per doubling." % (c_p, c_g, args.latency, 2 * args.latency), ""]
+
+    def predict(n_total, p):
+        # Cubic box of the paper's density; grid as choose_dims would pick (slabs, then pencils, then cubes).
+        side = (n_total / (one["n"] / (box[0] * box[1] * box[2]))) ** (1.0 / 3.0)
+        best = None
+        for px in range(1, p + 1):
+            if p % px:
+                continue
+            for py in range(1, p // px + 1):
+                if (p // px) % py:
+                    continue
+                d = [px, py, p // px // py]
+                if any(side / d[a] < 2.6 for a in range(3) if d[a] > 1):
+                    continue
+                g = model([side] * 3, n_total, 2.5, d)
+                if best is None or g < best[0]:
+                    best = (g, d)
+        if best is None:
+            return None
+        g, d = best
+        nbr = 3 ** sum(1 for x in d if x > 1) - 1
+        t = n_total / p * c_p + g * (c_g + c_dup) + 2 * nbr * args.latency + 2 * args.latency * math.log2(max(p, 1))
+        return t, g, d
+
+    lines += ["Predicted strong scaling (parallel efficiency = T(1) / (P T(P))):", "",
+              "| N | P = 1 | 8 | 64 | 512 | 4096 |", "|---:|---:|---:|---:|---:|---:|"]
+    for n_total in (1e6, 1e7, 1e8):
+        t1 = predict(n_total, 1)[0]
+        cells = []
+        for p in (1, 8, 64, 512, 4096):
+            r = predict(n_total, p)
+            cells.append("n/a" if r is None else "%.2f" % (t1 / (p * r[0])))
+        lines.append("| %.0e | %s |" % (n_total, " | ".join(cells)))
+    lines += ["", "Predicted weak scaling (efficiency = T(P=1) / T(P) at fixed N/P):", "",
+              "| N/P | P = 8 | 64 | 512 | 4096 |", "|---:|---:|---:|---:|---:|"]
+    for per in (1e4, 1e5, 1e6):
+        t1 = per * c_p
+        cells = []
+        for p in (8, 64, 512, 4096):
+            r = predict(per * p, p)
+            cells.append("n/a" if r is None else "%.2f" % (t1 / r[0]))
+        lines.append("| %.0e | %s |" % (per, " | ".join(cells)))
+    report = "\n".join(lines) + "\n"
+    print(report)
+    os.makedirs(os.path.dirname(args.out), exist_ok=True)
+    open(args.out + ".md", "w").write(report)
+    json.dump(rows, open(args.out + ".json", "w"), indent=1)
+
+
+if __name__ == "__main__":
+    main()
