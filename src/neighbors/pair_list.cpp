@@ -7,12 +7,15 @@ namespace pardem {
 
 namespace {
 
-const HistoryRecord* find_history(const std::vector<HistoryRecord>& h, GlobalId a, GlobalId b) {
+// The records whose lower id is `a`: [first, last) of the sorted history.
+std::pair<size_t, size_t> records_of(const std::vector<HistoryRecord>& h, GlobalId a) {
   HistoryRecord probe;
   probe.a = a;
-  probe.b = b;
-  auto it = std::lower_bound(h.begin(), h.end(), probe, history_less);
-  return (it != h.end() && it->a == a && it->b == b) ? &*it : nullptr;
+  probe.b = 0;
+  const auto first = std::lower_bound(h.begin(), h.end(), probe, history_less);
+  auto last = first;
+  while (last != h.end() && last->a == a) ++last;
+  return {static_cast<size_t>(first - h.begin()), static_cast<size_t>(last - h.begin())};
 }
 
 }  // namespace
@@ -26,12 +29,29 @@ void build_pair_list(const ParticleStore& s, const Box& box, const CellGrid& g, 
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](Index x, Index y) { return s.key[x] < s.key[y]; });
 
+  // Each particle's records as the lower id (a), found once; a pair's lookup is then a scan of
+  // the few records of its lower id, not a binary search per pair.
+  std::vector<std::pair<size_t, size_t>> range(static_cast<size_t>(n));
+  for (Index i = 0; i < n; ++i) range[static_cast<size_t>(i)] = records_of(history, s.gid[i]);
+  auto lookup = [&](Index x, Index y) -> const HistoryRecord* {
+    const bool xa = s.gid[x] < s.gid[y];
+    const auto [first, last] = range[static_cast<size_t>(xa ? x : y)];
+    const GlobalId b = xa ? s.gid[y] : s.gid[x];
+    for (size_t q = first; q < last; ++q)
+      if (history[q].b == b) return &history[q];
+    return nullptr;
+  };
+
   std::vector<Index> partners;
   std::int64_t candidates = 0;
   for (Index i : order) {
     const int c = g.local_cell(s.pos[i]);
     int l[3] = {c % g.nlocal[0], (c / g.nlocal[0]) % g.nlocal[1], c / (g.nlocal[0] * g.nlocal[1])};
     partners.clear();
+    const std::uint64_t ki = s.key[i];
+    const bool owned_i = s.owned(i);
+    const FixedPos& pi = s.pos[i];
+    const double ri = s.radius[i] + skin;
     for (int dz = -1; dz <= 1; ++dz) {
       int z = l[2] + dz;
       if (g.periodic[2]) z = (z + g.nlocal[2]) % g.nlocal[2];
@@ -47,11 +67,11 @@ void build_pair_list(const ParticleStore& s, const Box& box, const CellGrid& g, 
           const int cell = x + g.nlocal[0] * (y + g.nlocal[1] * z);
           for (Index m = g.cell_begin[cell]; m < g.cell_begin[cell + 1]; ++m) {
             const Index j = g.members[m];
-            if (s.key[j] <= s.key[i]) continue;  // each pair once, from its lower key
-            if (!s.owned(i) && !s.owned(j)) continue;
+            if (s.key[j] <= ki) continue;  // each pair once, from its lower key
+            if (!owned_i && !s.owned(j)) continue;
             ++candidates;
-            const double cut = s.radius[i] + s.radius[j] + skin;
-            if (box.separation(s.pos[i], s.pos[j]).squaredNorm() < cut * cut) partners.push_back(j);
+            const double cut = ri + s.radius[j];
+            if (box.separation(pi, s.pos[j]).squaredNorm() < cut * cut) partners.push_back(j);
           }
         }
       }
@@ -62,7 +82,7 @@ void build_pair_list(const ParticleStore& s, const Box& box, const CellGrid& g, 
       list.lo.push_back(i);
       list.hi.push_back(j);
       const GlobalId gi = s.gid[i], gj = s.gid[j];
-      const HistoryRecord* r = find_history(history, std::min(gi, gj), std::max(gi, gj));
+      const HistoryRecord* r = lookup(i, j);
       if (r) {
         list.xi.push_back(gi < gj ? r->xi : Vec3(-r->xi));
         list.state.push_back(r->state);
