@@ -5,41 +5,63 @@
 
 namespace pardem {
 
+// The loops keep plain maxima (no index) so that the compiler vectorises them; the fastest
+// particle is looked for only when it is reported (fastest_particle, on a blow-up).
 void kick_drift(ParticleStore& s, const Box& box, const Box& box_next, double dt, bool rotation,
                 MotionReport& report, bool predict) {
   const double h = 0.5 * dt;
   const double sx = box.to_fixed(0), sy = box.to_fixed(1), sz = box.to_fixed(2);
   const double nx = box_next.to_length(0), ny = box_next.to_length(1), nz = box_next.to_length(2);
+  const Index n = s.n_owned;
+  double* __restrict v = s.v.data()->data();
+  double* __restrict vh = s.vh.data()->data();
+  double* __restrict vp = s.vp.data()->data();
+  const double* __restrict f = s.f.data()->data();
+  const double* __restrict im = s.inv_mass.data();
+  std::uint64_t* __restrict pos = &s.pos.data()->c[0];
+  const std::uint64_t* __restrict ref = &s.pos_ref.data()->c[0];
+  const double scale[3] = {sx, sy, sz}, len[3] = {nx, ny, nz};
   double max2 = 0.0, disp2 = 0.0;
-  Index fastest = -1;
-  for (Index i = 0; i < s.n_owned; ++i) {
-    const Vec3 dv = s.f[i] * (h * s.inv_mass[i]);
-    const Vec3 vh = s.v[i] + dv;
-    s.vh[i] = vh;
-    s.vp[i] = predict ? Vec3(vh + dv) : vh;
-    const Vec3 dx = dt * vh;
-    const double d2 = dx.squaredNorm();
-    if (!(d2 <= max2)) { max2 = d2; fastest = i; }
-    FixedPos& p = s.pos[i];
-    p.c[0] = fixed_advance(p.c[0], dx[0], sx);
-    p.c[1] = fixed_advance(p.c[1], dx[1], sy);
-    p.c[2] = fixed_advance(p.c[2], dx[2], sz);
-    const FixedPos& r = s.pos_ref[i];
-    const double ex = static_cast<double>(fixed_delta(p.c[0], r.c[0])) * nx;
-    const double ey = static_cast<double>(fixed_delta(p.c[1], r.c[1])) * ny;
-    const double ez = static_cast<double>(fixed_delta(p.c[2], r.c[2])) * nz;
-    disp2 = std::max(disp2, (ex * ex + ey * ey) + ez * ez);
+  for (Index i = 0; i < n; ++i) {
+    const double k = h * im[i];
+    double d2 = 0.0, e2 = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      const size_t q = 3 * static_cast<size_t>(i) + static_cast<size_t>(a);
+      const double dv = f[q] * k;
+      const double half = v[q] + dv;
+      vh[q] = half;
+      vp[q] = predict ? half + dv : half;
+      const double dx = dt * half;
+      d2 = d2 + dx * dx;
+      pos[q] = fixed_advance(pos[q], dx, scale[a]);
+      const double e = static_cast<double>(fixed_delta(pos[q], ref[q])) * len[a];
+      e2 = e2 + e * e;
+    }
+    max2 = std::max(max2, d2);
+    disp2 = std::max(disp2, e2);
   }
   if (rotation) {
-    for (Index i = 0; i < s.n_owned; ++i) {
+    for (Index i = 0; i < n; ++i) {
       const Vec3 dw = s.t[i] * (h * s.inv_inertia[i]);
       s.wh[i] = s.w[i] + dw;
       s.wp[i] = predict ? Vec3(s.wh[i] + dw) : s.wh[i];
     }
   }
   report.max_step = std::sqrt(max2);
-  report.fastest = fastest >= 0 ? s.gid[fastest] : 0;
   report.max_displacement = std::sqrt(disp2);
+}
+
+GlobalId fastest_particle(const ParticleStore& s, double dt) {
+  double best = -1.0;
+  GlobalId who = 0;
+  for (Index i = 0; i < s.n_owned; ++i) {
+    const double d2 = (dt * s.vh[i]).squaredNorm();
+    if (d2 > best) {
+      best = d2;
+      who = s.gid[i];
+    }
+  }
+  return who;
 }
 
 Index kick(ParticleStore& s, double dt, bool rotation) {

@@ -140,7 +140,7 @@ void Simulation::step(const Vec3& next_box, bool record) {
                    format("particle %u moved %.4g in one step at step %lld (t = %.6g), more than the "
                           "neighbor skin %.4g (speed %.4g > skin/dt = %.4g): contacts would be "
                           "missed or tunnelled through. dt = %.4g = tc_min / %.4g",
-                          motion.fastest, motion.max_step, static_cast<long long>(step_), time_,
+                          fastest_particle(store_, dt), motion.max_step, static_cast<long long>(step_), time_,
                           skin, motion.max_step / dt, skin / dt, dt, derived_.tc_min / dt));
   }
   // Rebuild when a pair that was beyond a_i + a_j + skin at the last rebuild could now touch:

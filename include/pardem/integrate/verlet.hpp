@@ -19,9 +19,11 @@ namespace pardem {
 
 struct MotionReport {
   double max_step = 0.0;          // largest |dt vh| this step
-  GlobalId fastest = 0;
   double max_displacement = 0.0;  // largest distance from pos_ref, measured in box_next
 };
+
+// The owned particle that moved farthest in the last drift (for the diagnosis of a blow-up).
+GlobalId fastest_particle(const ParticleStore& s, double dt);
 
 // Drift in `box` (the box of this step), then report displacements in `box_next` (the box the
 // particles follow affinely at the end of the step).
