@@ -50,6 +50,8 @@ add_subdirectory(src)
 if(PARDEM_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  # Benchmark programs (EXCLUDE_FROM_ALL; they share the tests' two-particle scenes).
+  add_subdirectory(tools/bench)
 endif()
 
 feature_summary(WHAT ALL FATAL_ON_MISSING_REQUIRED_PACKAGES)

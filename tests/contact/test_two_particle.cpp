@@ -133,3 +133,40 @@ TEST_F(TwoParticle, StickingLimitWithoutTangentialDamping) {
   // No damping anywhere: kinetic energy (translation + rotation) is recovered.
   EXPECT_NEAR(-c.dv_after[0] / c.dv_before[0], 1.0, 1e-5);
 }
+
+// A contact that begins inside a time step grows its tangential spring only over the part of the
+// step spent touching (contact::spring_step). Without that the spring starts with an error of
+// O(v_t dt) that a sticking contact keeps, and beta is biased to first order in dt (2.5e-2 at
+// tc/25, 1.3e-2 at tc/50, 6e-3 at tc/100). Here the sticking limit (no damping, no sliding) at
+// coarse steps, beta averaged over where in a step the contact begins (each single impact has an
+// O(dt) error of either sign from the force jumps at onset and separation; the mean is the bias
+// a packing sees): the bias must stay at the 1e-3 level.
+TEST_F(TwoParticle, StickingRestitutionIsUnbiasedAtCoarseSteps) {
+  const contact::LawParams law{1e5, 2e4, 0, 0, 10};
+  const double tc = contact::normal_timing(law, mass(1), mass(1)).tc;
+  const double vn = 1e-3, vt = 1e-4;
+  const double exact = -std::cos(M_PI * std::sqrt(3.5 * 0.2));
+  auto mean_error = [&](double n_per_tc) {
+    const double dt = tc / n_per_tc;
+    const int phases = 32;
+    double sum = 0;
+    for (int k = 0; k < phases; ++k) {
+      const double gap = 1e-5 + vn * dt * k / phases;  // shifts the onset inside a step
+      Comm comm;
+      Simulation sim(comm, test::particle_job(dir_, "stick-coarse", Vec3(20, 20, 20),
+                                              test::pair_of(1, 1, Vec3(10, 10, 10), Vec3(2.0 + gap, 0, 0),
+                                                            Vec3(-vn / 2, vt / 2, 0), Vec3(vn / 2, -vt / 2, 0)),
+                                              body(dt, 10.0, 0, 0)),
+                     test::quiet_options());
+      const Collision c = collide(sim, 1, 1);
+      const Vec3 vct = c.dv_after + Vec3(1, 0, 0).cross(c.dw_after);
+      sum += -vct[1] / vt - exact;
+    }
+    return sum / phases;
+  };
+  const double e25 = mean_error(25), e50 = mean_error(50), e100 = mean_error(100);
+  if (getenv("PARDEM_TEST_VERBOSE")) printf("beta bias tc/25 %.3e tc/50 %.3e tc/100 %.3e\n", e25, e50, e100);
+  EXPECT_LT(std::abs(e25), 2.5e-3);
+  EXPECT_LT(std::abs(e50), 1e-3);
+  EXPECT_LT(std::abs(e100), 1e-3);
+}

@@ -71,9 +71,14 @@ void contact_batch(const LawParams& p, double dt, int count, BatchIn& in, BatchO
       const bool rescale = (ndx != 0.0) & (ndx * ndx > 1e-12 * xi2);
       const double root = std::sqrt(xi2 / (pp > 0.0 ? pp : 1.0));
       const double scale = rescale ? (pp > 0.0 ? root : 0.0) : 1.0;
-      xx = px * scale + vhx * dt;
-      xy = py * scale + vhy * dt;
-      xz = pz * scale + vhz * dt;
+      // A new contact's spring grows only over the part of the step spent in contact
+      // (spring_step of linear_spring_dashpot.hpp, written out).
+      const double approach_dt = -((in.dvh[0][l] * nx + in.dvh[1][l] * ny) + in.dvh[2][l] * nz) * dt;
+      const bool fresh = (xi2 == 0.0) & (approach_dt > delta);
+      const double step = fresh ? delta / (fresh ? approach_dt : 1.0) * dt : dt;
+      xx = px * scale + vhx * step;
+      xy = py * scale + vhy * step;
+      xz = pz * scale + vhz * step;
       double tx = -kt * xx, ty = -kt * xy, tz = -kt * xz;
       double vpx = 0.0, vpy = 0.0, vpz = 0.0;
       if constexpr (Damping) {

@@ -6,7 +6,8 @@
 // exactly), but the Coulomb limit uses max(f_n, 0); the tangential spring is rotated into the new
 // tangent plane with its length kept; the spring grows with the half-step (mid-interval) relative
 // velocity, and dissipative forces use the predicted full-step velocity, so that the scheme is
-// second order (integrate/verlet.hpp). Normal relative velocity uses translation only: the
+// second order (integrate/verlet.hpp); a new contact's spring grows only over the part of its
+// first step spent in contact (spring_step). Normal relative velocity uses translation only: the
 // rotational part n . (n x w) is zero in exact arithmetic, and leaving it out keeps the
 // frictionless kernel bitwise equal to the general one at mu = 0. The spring's length is restored
 // only when projecting shortened it measurably (see below).
@@ -39,6 +40,18 @@ struct ContactForce {
   bool sliding = false;    // Coulomb limit reached this step
 };
 
+// The time over which the spring grows this step: dt, but for a contact that began inside the
+// step only the part spent touching (delta / approach speed). Without it the spring starts with an error of O(v_t dt) that a sticking contact
+// keeps to its end, and the tangential restitution converges only to first order in dt
+// (tools/bench/particle_accuracy.cpp). A spring that is exactly zero is new (or has never been
+// displaced, when v_t = 0 and the fraction changes nothing); a sliding spring is never reset to
+// exactly zero while kt > 0 (see contact_force).
+inline double spring_step(double delta, double approach_h, double dt, double xi2) {
+  const double approach_dt = approach_h * dt;
+  const bool fresh = (xi2 == 0.0) & (approach_dt > delta);  // (& not &&: no branch)
+  return fresh ? delta / (fresh ? approach_dt : 1.0) * dt : dt;
+}
+
 // Force of one touching pair (r = |d| < a_i + a_j, d = x_i - x_j through the periodic image).
 // xi is the pair's tangential spring (oriented i -> j), updated in place.
 // Friction = false: no tangential force, torque or history (mu = 0); every contact counts as
@@ -63,6 +76,7 @@ __attribute__((always_inline)) inline void contact_force(const LawParams& p, dou
     // Keep the spring in the current tangent plane, with its length. When the normal has turned
     // so little that projecting shortens the spring by less than 5e-13 (relative), the rescale
     // (a division and a square root) would change nothing that matters and is skipped.
+    const double step = spring_step(delta, -n.dot(u.vh_i - u.vh_j), dt, xi.squaredNorm());
     const double ndx = n.dot(xi);
     if (ndx != 0.0) {
       const double xi2 = xi.squaredNorm();
@@ -74,7 +88,7 @@ __attribute__((always_inline)) inline void contact_force(const LawParams& p, dou
         xi = xp;
       }
     }
-    xi = xi + vt_h * dt;
+    xi = xi + vt_h * step;
     Vec3 ft = -p.kt * xi;
     Vec3 vt_p = Vec3::Zero();
     if constexpr (Damping) {
