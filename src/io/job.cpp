@@ -407,7 +407,7 @@ void check_combinations(Context& c, Job& job) {
   }
   const double r = job.particles.radius_mean;
   if (!c.given("neighbors.skin")) {
-    job.neighbors.skin = 0.1 * r;
+    job.neighbors.skin = 0.2 * r;  // the fastest skin measured (docs/accuracy.md)
   } else if (c.valid("neighbors.skin") && c.valid("particles.radius_mean") &&
              job.neighbors.skin > 2 * r) {
     c.report(c.locate("neighbors.skin"), "neighbors.skin",

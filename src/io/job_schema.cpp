@@ -144,7 +144,7 @@ const std::vector<KeySpec<Job>>& job_keys() {
        [](Job& j, V v) { j.time.dt_over_tc = v.x; }},
       {"time", "integrator", Type::String, kAny, Need::Optional, "\"predictor\"",
        [](Job& j, V v) { j.time.integrator = v.s; }, 0, Extra::Integrator},
-      // default 0.1 * radius_mean and upper bound 2 * radius_mean, in job.cpp
+      // default 0.2 * radius_mean and upper bound 2 * radius_mean, in job.cpp
       {"neighbors", "skin", Type::Float, kPositive, Need::Optional, nullptr,
        [](Job& j, V v) { j.neighbors.skin = v.x; }},
       {"decomposition", "grid", Type::Int3, R('[', 0, INT_MAX, ']'), Need::Optional, "[0, 0, 0]",

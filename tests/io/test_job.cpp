@@ -140,7 +140,7 @@ TEST(Job, MinimalFileGetsDefaults) {
   EXPECT_EQ(j.damping.rotational, 0.0);
   EXPECT_EQ(j.time.dt, 1e-4);
   EXPECT_EQ(j.time.dt_over_tc, 0.0);
-  EXPECT_DOUBLE_EQ(j.neighbors.skin, 0.1);  // 0.1 * radius_mean
+  EXPECT_DOUBLE_EQ(j.neighbors.skin, 0.2);  // 0.2 * radius_mean
   EXPECT_EQ(j.decomposition.grid, (std::array<int, 3>{0, 0, 0}));
   EXPECT_EQ(j.output.every, 1000);
   EXPECT_TRUE(j.output.polar_tau.empty());
