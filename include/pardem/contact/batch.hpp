@@ -36,6 +36,7 @@ template <bool Friction, bool Damping>
 void contact_batch(const LawParams& p, double dt, int count, BatchIn& in, BatchOut& out) {
   const double kn = p.kn, kt = p.kt, gn = p.gamma_n, gt = p.gamma_t, mu = p.mu;
   const bool have_kt = kt > 0.0;
+  const double inv_kt = have_kt ? 1.0 / kt : 0.0;  // one division per batch, not three per lane
 #pragma omp simd
   for (int l = 0; l < count; ++l) {
     const double r = std::sqrt(in.r2[l]);
@@ -100,9 +101,9 @@ void contact_batch(const LawParams& p, double dt, int count, BatchIn& in, BatchO
       const double sx2 = tx * factor, sy2 = ty * factor, sz2 = tz * factor;
       double rx, ry, rz;  // the spring that gives exactly the limited force
       if constexpr (Damping) {
-        rx = -(sx2 + gt * vpx) / kt; ry = -(sy2 + gt * vpy) / kt; rz = -(sz2 + gt * vpz) / kt;
+        rx = -(sx2 + gt * vpx) * inv_kt; ry = -(sy2 + gt * vpy) * inv_kt; rz = -(sz2 + gt * vpz) * inv_kt;
       } else {
-        rx = -sx2 / kt; ry = -sy2 / kt; rz = -sz2 / kt;
+        rx = -sx2 * inv_kt; ry = -sy2 * inv_kt; rz = -sz2 * inv_kt;
       }
       // Selects, not branches, so that every instruction set vectorises the loop.
       const bool reset = slide & have_kt;  // (& not &&: no branch)

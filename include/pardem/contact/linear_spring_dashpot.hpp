@@ -103,8 +103,9 @@ __attribute__((always_inline)) inline void contact_force(const LawParams& p, dou
       ft = ft * (limit / std::sqrt(ft2));
       // The spring that would give exactly the limited force: -kt xi - gamma_t v_t = f_t.
       if (!(p.kt > 0.0)) xi = Vec3::Zero();
-      else if constexpr (Damping) xi = -(ft + p.gamma_t * vt_p) / p.kt;
-      else xi = -ft / p.kt;
+      // (times 1/kt, not divided: the SIMD batch does the same and saves three divisions)
+      else if constexpr (Damping) xi = -(ft + p.gamma_t * vt_p) * (1.0 / p.kt);
+      else xi = -ft * (1.0 / p.kt);
     }
     out.ft = ft;
     out.force = out.force + ft;
