@@ -6,3 +6,9 @@ target_link_libraries(particle_accuracy PRIVATE pardem)
 target_compile_definitions(particle_accuracy PRIVATE PARDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            PARDEM_BINARY_DIR="${PROJECT_BINARY_DIR}")
 set_target_properties(particle_accuracy PROPERTIES EXCLUDE_FROM_ALL ON)
+
+# The contact law alone, ns per contact: cmake --build build --target law_speed && build/bin/law_speed
+add_executable(law_speed law_speed.cpp)
+target_link_libraries(law_speed PRIVATE pardem)
+target_compile_definitions(law_speed PRIVATE PARDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(law_speed PROPERTIES EXCLUDE_FROM_ALL ON)
