@@ -4,6 +4,7 @@
 // loop; `-mprefer-vector-width=512` and other flags can be compared by building it twice.
 //
 // Usage: law_speed [--out FILE.md] [--reps R]   (default out: tools/bench/results/law-speed.md)
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -44,16 +45,17 @@ double ns_per_contact(const BatchIn& start, int reps) {
   static BatchOut out;
   double best = 1e300;
   for (int trial = 0; trial < 5; ++trial) {  // best of 5: the machine is shared
+    in = start;
     double sink = 0.0;
     const auto t0 = std::chrono::steady_clock::now();
     for (int r = 0; r < reps; ++r) {
-      std::memcpy(static_cast<void*>(in.xi), start.xi, sizeof in.xi);  // springs change in place
-      if (r == 0) in = start;
+      std::memcpy(static_cast<void*>(in.xi), start.xi, sizeof in.xi);  // the law updates springs in place
       contact_batch<Friction, Damping>(p, 0.0092, kBatch, in, out);
       sink += out.f[0][r % kBatch];
     }
     const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
-    if (sink == 12345.678) std::printf(" ");  // keeps the loop from being optimised away
+    volatile double keep = sink;  // the results are used: the loop cannot be optimised away
+    (void)keep;
     best = std::min(best, ns / (static_cast<double>(reps) * kBatch));
   }
   return best;
