@@ -37,18 +37,6 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::
   int nb = 0;
   double* __restrict force = s.f.data()->data();
   double* __restrict torque = s.t.data()->data();
-  // The particle whose block of pairs is being added (the list is sorted by lo): its force and
-  // torque stay in registers until the block ends. The additions happen in the same order as
-  // with a store per pair, so the result is the same bits.
-  Index cur = -1;
-  double fc[3] = {0, 0, 0}, tcur[3] = {0, 0, 0};
-  auto retire = [&]() {
-    if (cur < 0) return;
-    for (int a = 0; a < 3; ++a) force[3 * cur + a] = fc[a];
-    if constexpr (Friction)
-      for (int a = 0; a < 3; ++a) torque[3 * cur + a] = tcur[a];
-    cur = -1;
-  };
   // Law on the batch's lanes, then the results to the particles in list order.
   auto flush = [&]() {
     touching += nb;
@@ -122,7 +110,6 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::
     if (++nb == kBatch) flush();
   }
   if (nb > 0) flush();
-  retire();
   report.max_overlap_ratio = worst;
   report.touching = touching;
 }
