@@ -90,13 +90,25 @@ bool TimeSeriesWriter::reopen(std::int64_t step) {
       char name[64] = {0};
       H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, i, name, sizeof name, H5P_DEFAULT);
       hid_t sub = H5Gopen2(g, name, H5P_DEFAULT);
-      double s = 0;
+      double s = 0, tau = 0;
       hid_t a = H5Aopen(sub, "step", H5P_DEFAULT);
       H5Aread(a, H5T_NATIVE_DOUBLE, &s);
       H5Aclose(a);
+      if (H5Aexists(sub, "tau") > 0) {
+        a = H5Aopen(sub, "tau", H5P_DEFAULT);
+        H5Aread(a, H5T_NATIVE_DOUBLE, &tau);
+        H5Aclose(a);
+      }
       H5Gclose(sub);
-      if (s > static_cast<double>(step)) late.push_back(name);
-      else ++polar_groups_;
+      if (s > static_cast<double>(step)) {
+        late.push_back(name);
+      } else {
+        ++polar_groups_;
+        if (s >= last_polar_step_) {
+          last_polar_step_ = s;
+          last_polar_tau_ = tau;
+        }
+      }
     }
     for (const std::string& name : late) H5Ldelete(g, name.c_str(), H5P_DEFAULT);
     H5Gclose(g);

@@ -139,6 +139,15 @@ void Simulation::open_time_series() {
     polar_index_ = series_->polar_groups();
   }
   MPI_Bcast(&polar_index_, 1, MPI_INT, 0, comm_.raw());
+  // A restart at a phase start whose polar distribution the interrupted run had already written
+  // (after the checkpoint, at the same step) does not write it twice.
+  double polar_here[2] = {-1, 0};
+  if (comm_.root() && resuming_) {
+    polar_here[0] = series_->last_polar_step();
+    polar_here[1] = series_->last_polar_tau();
+  }
+  MPI_Bcast(polar_here, 2, MPI_DOUBLE, 0, comm_.raw());
+  if (polar_here[0] == static_cast<double>(step_)) last_polar_tau_ = polar_here[1];
 }
 
 void Simulation::run() {
@@ -204,6 +213,7 @@ void Simulation::run_phase(size_t index, std::int64_t first_step) {
   if (next_polar < polar.size() && polar[next_polar] == ps.tau_begin) {  // the state right now,
     if (last_polar_tau_ != ps.tau_begin) {  // unless the previous phase ended there and wrote it
       ScopedTimer t(timers_, Section::Analysis);
+      if (!samples_current_) measure_without_advancing();  // (none yet after a restart)
       write_polar(index, ps.tau_begin, measure_polar());
     }
     ++next_polar;

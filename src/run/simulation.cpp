@@ -85,6 +85,7 @@ void Simulation::forces(bool record, double spring_dt) {
   ScopedTimer t(timers_, Section::Pair);
   compute_forces(store_, list_, box_, law_, damping_, spring_dt, derived_.kernel,
                  record ? &samples_ : nullptr, force_report_);
+  samples_current_ = record;
   pairs_evaluated_ += static_cast<std::int64_t>(list_.size());
   pairs_touching_ += force_report_.touching;
 }

@@ -2,7 +2,7 @@
 // bit, as the uninterrupted run, and continues its time series with identical rows (contact
 // classes, stress...) - on the same rank count and on more ranks than wrote the checkpoint
 // (1 -> 1, 1 -> 2, 1 -> 3 and 2 -> 4 under np 1, 2, 3, 4), from checkpoints in the middle of
-// phases and at the loading/unloading boundary (tau = 0.5).
+// phases, at the relax/loading boundary (tau = 0) and at the loading/unloading boundary (tau = 0.5).
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
@@ -116,7 +116,10 @@ TEST(Restart, ContinuesBitwiseOnAnyRankCount) {
   std::vector<std::string> points;
   const auto periodic = periodic_checkpoints(dir + "/full");
   ASSERT_GE(periodic.size(), 5u);
-  points = {periodic.front(), periodic[periodic.size() / 2], periodic.back(), "checkpoint-load.h5"};
+  // ... and the two phase boundaries of the loading: relax -> load (the polar distribution at
+  // tau = 0 is measured after that checkpoint, at its step) and load -> unload (tau = 0.5).
+  points = {periodic.front(), periodic[periodic.size() / 2], periodic.back(), "checkpoint-relax.h5",
+            "checkpoint-load.h5"};
   const auto full_series = world.root() ? time_series(dir + "/full/timeseries.h5") : decltype(time_series("")){};
   for (size_t k = 0; k < points.size(); ++k) {
     const std::string out = dir + "/restart" + std::to_string(k);
@@ -126,13 +129,17 @@ TEST(Restart, ContinuesBitwiseOnAnyRankCount) {
     world.barrier();
     const auto continued = run(MPI_COMM_WORLD, job, out, out + "/" + points[k]);
     if (!world.root()) continue;
-    ASSERT_EQ(continued.size(), reference.size());
+    // (EXPECT and continue, not ASSERT: the root leaving the loop would hang the other ranks in
+    // the next restart's collectives.)
+    EXPECT_EQ(continued.size(), reference.size()) << points[k];
+    if (continued.size() != reference.size()) continue;
     size_t differ = 0;
     for (size_t q = 0; q < reference.size(); ++q)
       differ += std::memcmp(&continued[q], &reference[q], sizeof(ParticleState)) != 0;
     EXPECT_EQ(differ, 0u) << "restart from " << points[k] << " on " << world.size() << " ranks";
     const auto series = time_series(out + "/timeseries.h5");
-    ASSERT_EQ(series.size(), full_series.size()) << points[k];
+    EXPECT_EQ(series.size(), full_series.size()) << "time series datasets after restart from " << points[k];
+    if (series.size() != full_series.size()) continue;
     for (size_t d = 0; d < series.size(); ++d) {
       EXPECT_EQ(series[d].first, full_series[d].first);
       EXPECT_TRUE(series[d].second == full_series[d].second)

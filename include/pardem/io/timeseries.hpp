@@ -39,6 +39,11 @@ class TimeSeriesWriter {
   const std::string& path() const { return path_; }
   std::int64_t rows() const { return rows_; }
   int polar_groups() const { return polar_groups_; }
+  // Of the polar groups kept on reopening: the step and tau of the latest (step -1 if none).
+  // A group at the restart step itself was measured after the checkpoint was written (the state
+  // at a phase start) and must not be measured again.
+  double last_polar_step() const { return last_polar_step_; }
+  double last_polar_tau() const { return last_polar_tau_; }
 
  private:
   std::string path_;
@@ -47,6 +52,7 @@ class TimeSeriesWriter {
   std::vector<hid_t> dsets_;
   std::int64_t rows_ = 0;
   int polar_groups_ = 0;
+  double last_polar_step_ = -1, last_polar_tau_ = 0;
   bool reopen(std::int64_t step);
 };
 

@@ -158,6 +158,7 @@ class Simulation {
   CellGrid cells_;
   std::vector<HistoryRecord> records_;
   std::vector<ContactSample> samples_;
+  bool samples_current_ = false;  // samples_ are of the present state
   ForceReport force_report_;
   bool non_finite_ = false;
 
