@@ -91,8 +91,7 @@ bool is_hdf5_file(const std::string& path) {
 }
 
 CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunState state,
-                              const std::vector<ParticleRow>& rows,
-                              const std::vector<HistoryRecord>& records) {
+                              std::vector<ParticleRow> rows, std::vector<HistoryRecord> records) {
   const double t0 = now();
   const int P = comm.size(), me = comm.rank();
   const std::int64_t N = comm.sum(static_cast<std::int64_t>(rows.size()));
@@ -107,6 +106,7 @@ CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunStat
   } catch (const std::runtime_error& e) {
     throw Error(std::string("internal: checkpoint: ") + e.what());
   }
+  std::vector<ParticleRow>().swap(rows);
   const std::int64_t begin = block_begin(N, P, me), count = static_cast<std::int64_t>(block.size());
   ParticleColumns c;
   c.resize(static_cast<size_t>(count));
@@ -126,8 +126,10 @@ CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunStat
       c.t[3 * k + a] = r.t[a];
     }
   }
+  std::vector<ParticleRow>().swap(block);
   // Contacts to the rank of the block of their lower id; sorted there, they are in global order.
   std::vector<HistoryRecord> rec = send_rows(comm, records, [&](const HistoryRecord& r) { return block_of(r.a, N, P); });
+  std::vector<HistoryRecord>().swap(records);
   std::sort(rec.begin(), rec.end(), history_less);
   const std::int64_t M = comm.sum(static_cast<std::int64_t>(rec.size()));
   const std::int64_t roff = comm.exscan(static_cast<std::int64_t>(rec.size()));
@@ -140,6 +142,8 @@ CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunStat
     for (int a = 0; a < 3; ++a) spring[3 * k + a] = rec[k].xi[a];
     cstate[k] = rec[k].state;
   }
+  const std::int64_t rec_count = static_cast<std::int64_t>(rec.size());
+  std::vector<HistoryRecord>().swap(rec);
 
   state.particles = N;
   state.contacts = M;
@@ -177,11 +181,11 @@ CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunStat
     rows3("force", d, 8, c.f.data(), "force of the last evaluation (starts the next step)");
     rows3("torque", d, 8, c.t.data(), "torque of the last evaluation");
     Handle gc = h5::create_group(file.get(), "contacts");
-    h5::write_rows(comm, gc.get(), "pair", H5T_NATIVE_UINT32, 4, M, 2, roff, static_cast<std::int64_t>(rec.size()),
+    h5::write_rows(comm, gc.get(), "pair", H5T_NATIVE_UINT32, 4, M, 2, roff, rec_count,
                    pair.data(), "particle ids a < b of each touching contact");
-    h5::write_rows(comm, gc.get(), "spring", d, 8, M, 3, roff, static_cast<std::int64_t>(rec.size()), spring.data(),
+    h5::write_rows(comm, gc.get(), "spring", d, 8, M, 3, roff, rec_count, spring.data(),
                    "tangential spring xi, oriented from a to b");
-    h5::write_rows(comm, gc.get(), "state", H5T_NATIVE_UINT8, 1, M, 1, roff, static_cast<std::int64_t>(rec.size()),
+    h5::write_rows(comm, gc.get(), "state", H5T_NATIVE_UINT8, 1, M, 1, roff, rec_count,
                    cstate.data(), "contact state bits: 1 touching, 2 sliding");
   } catch (const std::runtime_error& e) {
     throw Error("checkpoint " + path + ": " + e.what());

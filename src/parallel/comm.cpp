@@ -1,5 +1,8 @@
 #include "pardem/parallel/comm.hpp"
 
+#include <limits>
+#include <stdexcept>
+
 namespace pardem {
 
 Comm::Comm(MPI_Comm c) : comm_(c) {
@@ -81,22 +84,37 @@ std::vector<char> Comm::gather_bytes(const std::vector<char>& mine) const {
   return all;
 }
 
-std::vector<char> Comm::alltoall_bytes(const std::vector<std::vector<char>>& send) const {
-  std::vector<int> scount(static_cast<size_t>(size_)), rcount(scount.size()), sdisp(scount.size()),
-      rdisp(scount.size());
-  std::vector<char> sbuf;
-  for (int r = 0; r < size_; ++r) {
-    sdisp[r] = static_cast<int>(sbuf.size());
-    scount[r] = static_cast<int>(send[r].size());
-    sbuf.insert(sbuf.end(), send[r].begin(), send[r].end());
+std::vector<std::int64_t> Comm::alltoall_counts(const std::vector<std::int64_t>& send_bytes) const {
+  std::vector<std::int64_t> recv(static_cast<size_t>(size_));
+  MPI_Alltoall(send_bytes.data(), 1, MPI_INT64_T, recv.data(), 1, MPI_INT64_T, comm_);
+  return recv;
+}
+
+namespace {
+
+// Counts and displacements as MPI's ints.
+void to_int_layout(const std::vector<std::int64_t>& bytes, std::vector<int>& count, std::vector<int>& disp) {
+  count.resize(bytes.size());
+  disp.resize(bytes.size());
+  std::int64_t at = 0;
+  for (size_t r = 0; r < bytes.size(); ++r) {
+    if (at + bytes[r] > std::numeric_limits<int>::max())
+      throw std::runtime_error("an all-to-all exchange of more than 2 GiB per rank");
+    count[r] = static_cast<int>(bytes[r]);
+    disp[r] = static_cast<int>(at);
+    at += bytes[r];
   }
-  MPI_Alltoall(scount.data(), 1, MPI_INT, rcount.data(), 1, MPI_INT, comm_);
-  int total = 0;
-  for (int r = 0; r < size_; ++r) { rdisp[r] = total; total += rcount[r]; }
-  std::vector<char> rbuf(static_cast<size_t>(total));
-  MPI_Alltoallv(sbuf.data(), scount.data(), sdisp.data(), MPI_BYTE, rbuf.data(), rcount.data(),
-                rdisp.data(), MPI_BYTE, comm_);
-  return rbuf;
+}
+
+}  // namespace
+
+void Comm::alltoallv_bytes(const void* send, const std::vector<std::int64_t>& send_bytes, void* recv,
+                           const std::vector<std::int64_t>& recv_bytes) const {
+  std::vector<int> scount, sdisp, rcount, rdisp;
+  to_int_layout(send_bytes, scount, sdisp);
+  to_int_layout(recv_bytes, rcount, rdisp);
+  MPI_Alltoallv(send, scount.data(), sdisp.data(), MPI_BYTE, recv, rcount.data(), rdisp.data(),
+                MPI_BYTE, comm_);
 }
 
 std::int64_t Comm::exscan(std::int64_t x) const {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <utility>
 
 #include "pardem/core/error.hpp"
 #include "pardem/core/log.hpp"
@@ -80,7 +81,7 @@ io::CheckpointIO Simulation::write_checkpoint(const std::string& path, size_t ph
   st.job_text = job_.text;
   st.job_overrides = overrides_text();
   st.job_file = job_.file;
-  last_write_ = io::write_checkpoint(comm_, path, st, rows, records);
+  last_write_ = io::write_checkpoint(comm_, path, st, std::move(rows), std::move(records));
   last_checkpoint_ = path;
   wall_last_checkpoint_ = wall_seconds();
   return last_write_;

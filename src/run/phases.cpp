@@ -213,7 +213,7 @@ void Simulation::run_phase(size_t index, std::int64_t first_step) {
   if (next_polar < polar.size() && polar[next_polar] == ps.tau_begin) {  // the state right now,
     if (last_polar_tau_ != ps.tau_begin) {  // unless the previous phase ended there and wrote it
       ScopedTimer t(timers_, Section::Analysis);
-      if (!samples_current_) measure_without_advancing();  // (none yet after a restart)
+      if (!samples_current_) measure_without_advancing();  // (freed after the last output step, or none yet after a restart)
       write_polar(index, ps.tau_begin, measure_polar());
     }
     ++next_polar;
@@ -272,6 +272,12 @@ void Simulation::run_phase(size_t index, std::int64_t first_step) {
     if (snapshot) {
       snapshot_tau_ = tau;
       write_snapshot();
+    }
+    // This step's contact samples have been used: freed, they do not add to the peak memory of
+    // a checkpoint that follows (~450 bytes per particle).
+    if (row || polar_due || snapshot) {
+      std::vector<ContactSample>().swap(samples_);
+      samples_current_ = false;
     }
     progress(index, kk, p.steps, tau, false);
     if (criteria_met) break;

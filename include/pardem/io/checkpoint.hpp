@@ -53,10 +53,11 @@ struct CheckpointIO {
 };
 
 // Collective. `rows`: this rank's particles (ids 0..N-1 over all ranks, any order); `records`:
-// every contact once over all ranks (any order, a < b).
+// every contact once over all ranks (any order, a < b). Both are taken by value and freed as
+// soon as they are redistributed (move them in): the copies a checkpoint makes set a run's peak
+// memory.
 CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunState state,
-                              const std::vector<ParticleRow>& rows,
-                              const std::vector<HistoryRecord>& records);
+                              std::vector<ParticleRow> rows, std::vector<HistoryRecord> records);
 
 // Collective. Validates format, version, datasets, shapes and checksums (Error with status
 // kExitCheckpoint naming the file and the problem); each rank gets a contiguous block of the

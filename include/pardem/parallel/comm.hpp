@@ -31,9 +31,13 @@ class Comm {
   void barrier() const;
   // Gathers variable-length byte blocks to root (rank order); returns the concatenation on root.
   std::vector<char> gather_bytes(const std::vector<char>& mine) const;
-  // All-to-all of variable-length byte blocks: send[r] goes to rank r; returns what each rank sent
-  // here, concatenated in rank order.
-  std::vector<char> alltoall_bytes(const std::vector<std::vector<char>>& send) const;
+  // All-to-all of variable-length byte blocks, in two calls: alltoall_counts tells every rank how
+  // many bytes each rank will send it; alltoallv_bytes then sends send_bytes[r] bytes (the blocks
+  // one after another in `send`, rank order) to rank r and receives recv_bytes[r] from rank r
+  // into `recv`, in rank order. A block over 2 GiB is refused (MPI counts are int).
+  std::vector<std::int64_t> alltoall_counts(const std::vector<std::int64_t>& send_bytes) const;
+  void alltoallv_bytes(const void* send, const std::vector<std::int64_t>& send_bytes, void* recv,
+                       const std::vector<std::int64_t>& recv_bytes) const;
   // Exclusive prefix sum over ranks (0 on rank 0).
   std::int64_t exscan(std::int64_t x) const;
 

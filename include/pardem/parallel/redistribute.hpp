@@ -4,6 +4,7 @@
 #include <cstring>
 #include <functional>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "pardem/parallel/blocks.hpp"
@@ -11,18 +12,38 @@
 
 namespace pardem {
 
-// Every row to dest(row); returns the rows that came here (in source-rank order).
+// Every row to dest(row); returns the rows that came here (in source-rank order, and in the
+// order of `rows` from each source). The rows are grouped by destination in one buffer (none at
+// all when they already are, as on one rank) and received straight into the result: a
+// checkpoint's temporaries are what sets the peak memory of a run.
 template <class T, class Dest>
 std::vector<T> send_rows(const Comm& comm, const std::vector<T>& rows, Dest dest) {
-  std::vector<std::vector<char>> out(static_cast<size_t>(comm.size()));
-  for (const T& r : rows) {
-    const char* c = reinterpret_cast<const char*>(&r);
-    auto& b = out[static_cast<size_t>(dest(r))];
-    b.insert(b.end(), c, c + sizeof(T));
+  const size_t p = static_cast<size_t>(comm.size());
+  std::vector<int> to(rows.size());
+  std::vector<size_t> count(p, 0);
+  bool grouped = true;
+  for (size_t k = 0; k < rows.size(); ++k) {
+    to[k] = dest(rows[k]);
+    if (to[k] < 0 || static_cast<size_t>(to[k]) >= p) throw std::runtime_error("a row has no destination rank");
+    grouped = grouped && (k == 0 || to[k] >= to[k - 1]);
+    ++count[static_cast<size_t>(to[k])];
   }
-  const std::vector<char> in = comm.alltoall_bytes(out);
-  std::vector<T> got(in.size() / sizeof(T));
-  if (!got.empty()) std::memcpy(static_cast<void*>(got.data()), in.data(), got.size() * sizeof(T));
+  std::vector<T> packed;
+  if (!grouped) {
+    std::vector<size_t> at(p, 0);
+    for (size_t r = 1; r < p; ++r) at[r] = at[r - 1] + count[r - 1];
+    packed.resize(rows.size());
+    for (size_t k = 0; k < rows.size(); ++k) packed[at[static_cast<size_t>(to[k])]++] = rows[k];
+  }
+  std::vector<int>().swap(to);
+  std::vector<std::int64_t> send_bytes(p);
+  for (size_t r = 0; r < p; ++r) send_bytes[r] = static_cast<std::int64_t>(count[r] * sizeof(T));
+  const std::vector<std::int64_t> recv_bytes = comm.alltoall_counts(send_bytes);
+  std::int64_t total = 0;
+  for (std::int64_t b : recv_bytes) total += b;
+  std::vector<T> got(static_cast<size_t>(total) / sizeof(T));
+  comm.alltoallv_bytes(grouped ? static_cast<const void*>(rows.data()) : packed.data(), send_bytes,
+                       got.data(), recv_bytes);
   return got;
 }
 
@@ -34,9 +55,17 @@ std::vector<T> rows_to_id_blocks(const Comm& comm, const std::vector<T>& rows, s
   const std::int64_t begin = block_begin(n, p, comm.rank());
   if (static_cast<std::int64_t>(got.size()) != block_begin(n, p, comm.rank() + 1) - begin)
     throw std::runtime_error("rows are not the ids 0..N-1");
-  std::vector<T> sorted(got.size());
-  for (const T& r : got) sorted[static_cast<size_t>(r.id - begin)] = r;
-  return sorted;
+  // Into id order in place (a cycle per misplaced row), not into a second copy.
+  for (size_t k = 0; k < got.size(); ++k) {
+    while (true) {
+      const std::int64_t slot = static_cast<std::int64_t>(got[k].id) - begin;
+      if (slot < 0 || slot >= static_cast<std::int64_t>(got.size())) throw std::runtime_error("rows are not the ids 0..N-1");
+      if (static_cast<size_t>(slot) == k) break;
+      if (got[static_cast<size_t>(slot)].id == got[k].id) throw std::runtime_error("rows are not the ids 0..N-1");
+      std::swap(got[k], got[static_cast<size_t>(slot)]);
+    }
+  }
+  return got;
 }
 
 }  // namespace pardem
