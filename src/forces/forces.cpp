@@ -131,7 +131,12 @@ void compute_forces(ParticleStore& s, PairList& list, const Box& box, const cont
   for (Index i = 0; i < n; ++i) s.f[i] = Vec3::Zero();
   if (kernel.friction)
     for (Index i = 0; i < n; ++i) s.t[i] = Vec3::Zero();
-  if (samples) samples->clear();
+  if (samples) {
+    // At most one sample per list entry, reserved at once: regrowing would hold the old and the
+    // new block together, which was the peak memory of a run.
+    samples->clear();
+    samples->reserve(list.size());
+  }
   report = ForceReport{};
   const bool rec = samples != nullptr;
   if (kernel.friction && kernel.damping) pair_loop_record<true, true>(rec, s, list, box, law, dt, samples, report);
