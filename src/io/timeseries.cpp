@@ -4,6 +4,7 @@
 #include <string>
 
 #include "pardem/core/error.hpp"
+#include "hdf5_util.hpp"
 
 namespace pardem::io {
 
@@ -90,15 +91,8 @@ bool TimeSeriesWriter::reopen(std::int64_t step) {
       char name[64] = {0};
       H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, i, name, sizeof name, H5P_DEFAULT);
       hid_t sub = H5Gopen2(g, name, H5P_DEFAULT);
-      double s = 0, tau = 0;
-      hid_t a = H5Aopen(sub, "step", H5P_DEFAULT);
-      H5Aread(a, H5T_NATIVE_DOUBLE, &s);
-      H5Aclose(a);
-      if (H5Aexists(sub, "tau") > 0) {
-        a = H5Aopen(sub, "tau", H5P_DEFAULT);
-        H5Aread(a, H5T_NATIVE_DOUBLE, &tau);
-        H5Aclose(a);
-      }
+      const double s = h5::read_double_attribute(sub, "step");
+      const double tau = h5::read_double_attribute(sub, "tau");
       H5Gclose(sub);
       if (s > static_cast<double>(step)) {
         late.push_back(name);

@@ -1,7 +1,6 @@
 #pragma once
 // Moving plain rows between ranks: to a rank chosen per row, or to the rank holding the row's
 // block of ids (then sorted by id), as checkpoints and snapshots need.
-#include <cstring>
 #include <functional>
 #include <stdexcept>
 #include <utility>
