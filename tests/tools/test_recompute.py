@@ -4,7 +4,12 @@
   recomputed from every snapshot equal the engine's time-series values to round-off (tolerance
   1e-10; the largest relative difference is printed), for mu = 0.1 and mu = 0;
 - the mpi4py path gives identical results (every value, bit for bit) on 1, 2 and 3 ranks;
-- a snapshot with one perturbed contact force is caught (exit status 1).
+- a snapshot with one perturbed contact force is caught (exit status 1);
+- the contact classes come from the forces, not from the stored sliding flag: inverting every
+  flag changes no recomputed value, and a sticking contact whose tangential force is put on the
+  Coulomb limit (flag left false) moves one contact into sliding; the flag-versus-force table
+  has no flagged contact off the limit, and on the fixture none at the limit unflagged for
+  eps <= 1e-6 (so the engine's flag classes and the force classes agree there).
 usage: test_recompute.py SOURCE_DIR SCRATCH_DIR (the fixture's directory)"""
 import json
 import os
@@ -67,14 +72,67 @@ for ranks in (1, 3):
         assert a["values"] == b["values"], (ranks, a["step"])
 print("1, 2 and 3 ranks: identical recomputed values")
 
-# A corrupted snapshot is caught: one normal force changed by 1e-6 relative.
+# A corrupted snapshot is caught: one normal force changed by 1e-6 relative (a contact far from
+# the Coulomb limit, so that its class stays the same and only the sums move).
 snap = sorted(s["file"] for s in results["uniaxial-mu0.1"]["snapshots"] if s["contacts"] > 1000)[0]
 bad = os.path.join(out, "perturbed.h5")
 shutil.copy(snap, bad)
 with h5py.File(bad, "r+") as f:
     fn = f["contacts/force_normal"]
-    fn[0] = fn[0] * (1 + 1e-6)
+    ft = f["contacts/force_tangential"][()]
+    mob = (ft ** 2).sum(axis=1) ** 0.5 / (f.attrs["mu"] * fn[()])
+    k = int(((mob < 0.5) & (fn[()] > 0)).argmax())
+    fn[k] = fn[k] * (1 + 1e-6)
 r, data = recompute(run, 2, "--snapshot", bad, tag="-perturbed")
 assert r.returncode == 1, r.returncode
 assert 0 < data["max_rel_diff"] < 1e-5, data["max_rel_diff"]
 print("perturbed snapshot: detected (max relative difference %.2e)" % data["max_rel_diff"])
+
+# The classes come from the forces, not from the stored flag.
+import numpy as np  # noqa: E402
+
+sys.path.insert(0, os.path.join(src, "tools"))
+from pardem_tools.snapshot import read_snapshot  # noqa: E402
+from pardem_tools.recompute import recompute as recompute_values  # noqa: E402
+
+base = [s for s in results["uniaxial-mu0.1"]["snapshots"] if s["file"] == snap][0]["values"]
+flipped = os.path.join(out, "flags-inverted.h5")
+shutil.copy(snap, flipped)
+with h5py.File(flipped, "r+") as f:
+    flags = f["contacts/sliding"]
+    flags[...] = 1 - flags[()]
+r, data = recompute(run, 2, "--snapshot", flipped, tag="-flipped")
+assert r.returncode == 0 and data["max_rel_diff"] == 0.0, (r.returncode, data["max_rel_diff"])
+assert data["snapshots"][0]["values"] == base, "inverted flags changed the recomputed values"
+print("inverted sliding flags: recomputed values unchanged, still equal to the engine's rows")
+
+at_limit = os.path.join(out, "at-limit.h5")
+shutil.copy(snap, at_limit)
+s0 = read_snapshot(snap)
+ratio = np.sqrt((s0.force_tangential ** 2).sum(1)) / (s0.mu * s0.force_normal)
+k = int(np.flatnonzero((~s0.sliding) & (s0.force_normal > 0) & (ratio > 0.1) & (ratio < 0.5))[0])
+with h5py.File(at_limit, "r+") as f:
+    ft = f["contacts/force_tangential"]
+    row = ft[k]
+    ft[k] = row * (s0.mu * s0.force_normal[k] / np.sqrt(np.sum(row * row))) * (1 + 1e-12)
+moved = recompute_values(read_snapshot(at_limit))
+M = s0.contacts
+slid = [round(v[c] * M) for v in (base, moved) for c in ("phi_wsl", "phi_ssl")]
+assert slid[2] + slid[3] == slid[0] + slid[1] + 1, slid
+assert read_snapshot(at_limit).sliding[k] == 0
+print("contact %d put on the Coulomb limit with its flag false: sliding %d -> %d of %d"
+      % (k, slid[0] + slid[1], slid[2] + slid[3], M))
+
+# Flag against force criterion over every fixture snapshot (mu = 0.1).
+for s in results["uniaxial-mu0.1"]["snapshots"]:
+    c = s["sliding_check"]
+    assert c["contacts"] == s["contacts"]
+    for eps, (n, force_only, flag_only) in zip(c["eps"], c["counts"]):
+        assert flag_only == 0, (s["step"], eps)               # a flagged contact is on the limit
+        assert n == c["flagged"] + force_only
+        if eps <= 1e-6:
+            assert force_only == 0, (s["step"], eps, force_only)
+last = results["uniaxial-mu0.1"]["snapshots"][-1]["sliding_check"]
+assert last["counts"][-1][1] > 0, last   # eps = 1e-2 counts contacts the flag misses
+print("flag vs |f_t| >= (1 - eps) mu f_n: identical for eps <= 1e-6, eps = 1e-2 adds %d of %d at the last snapshot"
+      % (last["counts"][-1][1], last["contacts"]))

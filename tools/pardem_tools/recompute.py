@@ -1,14 +1,19 @@
 """Recompute the engine's global quantities from a snapshot, in parallel, and compare.
 
-From the contacts (branch d, f_n, f_t, sliding flag) and particles (radius, mass, velocity) of a
+From the contacts (branch d, f_n, f_t) and particles (radius, mass, velocity) of a
 snapshot: stress (contact + kinetic), p, sigma_dev, S_dev, fabric, F_dev, coordination numbers,
 mean f_n, the four contact fractions and the polar distributions, with the definitions and the
 floating-point operation order of src/analysis/global_quantities.cpp:
 
     n = d * (1 / r), r = sqrt((dx dx + dy dy) + dz dz);  f = f_n n + f_t (force on a)
     sigma = (1/V) [sum_c f (x) d + sum_p m v (x) v];     F = (1/V) sum_c (V_a + V_b) n (x) n
-    weak: f_n < <f_n>; sliding: the flag (every contact for mu = 0); rattlers: < 4 (mu = 0) or < 2
-    contacts; polar: polar.py.
+    weak: f_n < <f_n>; sliding: |f_t| >= (1 - eps) mu max(f_n, 0) from the stored forces, never
+    the stored flag (sliding.py; eps = --sliding-eps, 1e-9; every contact for mu = 0); rattlers:
+    < 4 (mu = 0) or < 2 contacts; polar: polar.py.
+
+The engine classifies by its Coulomb flag, so comparing the classes with the time series tests the
+flag against the forces; the JSON also has, per snapshot, the flag against the force criterion for
+eps = 1e-9 ... 1e-2 (``sliding_check``).
 
 Parallel: the ranks of an mpi4py communicator share the contact rows (and particle rows) of a
 snapshot; every sum is exact (exact.py) and integer counts are exact, so 1 and K ranks give the
@@ -24,7 +29,7 @@ import sys
 
 import numpy as np
 
-from . import exact, invariants, polar
+from . import exact, invariants, polar, sliding as sliding_mod
 from .snapshot import list_snapshots, read_snapshot
 from .timeseries import TimeSeries
 
@@ -50,10 +55,11 @@ def _allreduce_ints(comm, array):
     return out
 
 
-def recompute(snap, comm=None):
+def recompute(snap, comm=None, sliding_eps=sliding_mod.DEFAULT_EPS):
     """Global quantities of a snapshot (see module doc): a dict with the time series' names for
     scalars and tensors, and ``polar`` (a dict of count, density, mean_fn, mean_mobilization).
-    Collective over ``comm`` when given (every rank gets the same result)."""
+    Collective over ``comm`` when given (every rank gets the same result). Sliding contacts are
+    those at the Coulomb limit within ``sliding_eps`` (sliding.py), from the forces alone."""
     friction = snap.mu > 0.0
     d, fn, ft = snap.branch, snap.force_normal, snap.force_tangential
     dx, dy, dz = d[:, 0], d[:, 1], d[:, 2]
@@ -72,7 +78,7 @@ def recompute(snap, comm=None):
     # Polar sums: every contact in bins b and 17 - b (n and -n).
     bins = polar.both_bins(n[:, 2]) if len(fn) else np.zeros((0, 2), np.int64)
     if friction:
-        tnorm = np.sqrt(invariants.eigen_sum([ft[:, 0] * ft[:, 0], ft[:, 1] * ft[:, 1], ft[:, 2] * ft[:, 2]]))
+        tnorm = sliding_mod.tangential_norm(ft)
         mob = np.where(fn > 0, tnorm / (snap.mu * np.where(fn > 0, fn, 1.0)), 0.0)
     else:
         mob = np.zeros_like(fn)
@@ -94,7 +100,7 @@ def recompute(snap, comm=None):
     M = snap.contacts
     mean_fn = sum_fn / M if M > 0 else 0.0
     strong = ~(fn < mean_fn)
-    sliding = snap.sliding if friction else np.ones(len(fn), dtype=bool)
+    sliding = sliding_mod.sliding_from_forces(fn, ft, snap.mu, sliding_eps)
     cls = np.array([np.sum(sliding & ~strong), np.sum(sliding & strong),
                     np.sum(~sliding & ~strong), np.sum(~sliding & strong)], dtype=np.int64)
     cnt = np.bincount(bins.ravel(), minlength=B).astype(np.int64)
@@ -166,6 +172,8 @@ def main(argv=None):
                     help="a snapshot file (repeatable; default: all of RUN_DIR/snapshots)")
     ap.add_argument("--tolerance", type=float, default=1e-10)
     ap.add_argument("--json", metavar="FILE", help="write recomputed values and differences as JSON")
+    ap.add_argument("--sliding-eps", type=float, default=sliding_mod.DEFAULT_EPS, metavar="EPS",
+                    help="a contact slides if |f_t| >= (1 - EPS) mu f_n (default %(default)g)")
     args = ap.parse_args(argv)
     from mpi4py import MPI
     comm = MPI.COMM_WORLD
@@ -182,10 +190,11 @@ def main(argv=None):
     say("%12s %8s %7s %5s  %-10s %s" % ("step", "tau", "M", "polar", "max rel", "worst quantity"))
     for path in files:
         snap = read_snapshot(path, comm)
-        res = recompute(snap, comm)
+        res = recompute(snap, comm, args.sliding_eps)
+        check = sliding_mod.add_tables(comm.allgather(sliding_mod.flag_table(snap)))
         row = ts.row_for_step(snap.step)
         rec = {"file": path, "step": snap.step, "tau": snap.tau, "contacts": snap.contacts,
-               "compared": row is not None, "values": _jsonable(res)}
+               "compared": row is not None, "values": _jsonable(res), "sliding_check": check}
         if row is None:
             say("%12d %8.4f %7d %5s  (no time-series row at this step: not compared)"
                 % (snap.step, snap.tau, snap.contacts, "-"))
@@ -205,6 +214,7 @@ def main(argv=None):
     if root and args.json:
         with open(args.json, "w") as f:
             json.dump({"run": args.run_dir, "ranks": comm.size, "tolerance": args.tolerance,
+                       "sliding_eps": args.sliding_eps,
                        "max_rel_diff": overall, "snapshots": records}, f, indent=1)
     if len(compared) < len(records):
         say("note: %d snapshot step(s) are not time-series rows. Rows are written every output.every "
