@@ -11,5 +11,11 @@ Import after ``sys.path.insert(0, "<repo>/tools")``. Modules:
   parallel with mpi4py, compared with the engine's on-the-fly values (CLI ``tools/pardem-recompute``);
 - ``harmonics``: the low-order Legendre fit a0 (1 + a2 P2 + a4 P4) of a polar distribution;
 - ``figures``: the paper's figures 1-4 and extras (CLI ``tools/pardem-figures``);
-- ``summary``: a run's key numbers (CLI ``tools/pardem-summary``).
+- ``summary``: a run's key numbers (CLI ``tools/pardem-summary``);
+- ``axial``: signed axial measures of stress and fabric and their zero crossings on unloading;
+- ``sliding``: sliding contacts from the forces (|f_t| >= (1 - eps) mu f_n) against the engine's flag;
+- ``stats``: ensemble statistics (mean, standard error, smoothing, 90 % peak strain, bootstrap,
+  paired differences, autocorrelation times);
+- ``ensemble``, ``campaign``, ``report``, ``report_figures``: a realization's record, the campaign
+  in parts, the claim table and the ensemble figures (CLI ``tools/pardem-ensemble``).
 """

@@ -1,0 +1,182 @@
+"""The ensemble campaign in parts (CLI tools/pardem-ensemble; config jobs/ensemble/campaign.toml).
+
+    tools/pardem-ensemble status                         what is done, what remains, an estimate
+    tools/pardem-ensemble run --series mu0.1 --seeds 2013-2015 [--ranks 2] [--nice 10]
+    tools/pardem-ensemble report                         tables, claim table, figures
+
+``run`` runs the realizations of a part one after the other (never two at once), each in
+run/ensemble/<series>/particles.seed=<seed>/, resuming an interrupted one from its newest
+checkpoint and skipping finished ones (the last phase's checkpoint exists); after each it writes
+the realization's record (ensemble.record) to docs/ensemble/records/<series>/seed<seed>.json and
+the series summary docs/ensemble/<series>.md. Records are the committed results; the HDF5 files
+under run/ are not. ``report`` needs only the records (report.py).
+"""
+import argparse
+import glob
+import json
+import os
+import subprocess
+import sys
+import time
+import tomllib
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+CONFIG = os.path.join(ROOT, "jobs", "ensemble", "campaign.toml")
+# where runs and records go (tests point both elsewhere with --work)
+PLACES = {"runs": os.path.join(ROOT, "run", "ensemble"), "records": os.path.join(ROOT, "docs", "ensemble", "records")}
+
+
+def load_config(path=CONFIG):
+    with open(path, "rb") as f:
+        cfg = tomllib.load(f)
+    cfg["by_name"] = {s["name"]: s for s in cfg["series"]}
+    return cfg
+
+
+def parse_seeds(text, default):
+    if not text:
+        return list(default)
+    out = []
+    for part in text.split(","):
+        a, _, b = part.partition("-")
+        out += list(range(int(a), int(b) + 1)) if b else [int(a)]
+    return out
+
+
+def run_dir(series, seed):
+    return os.path.join(PLACES["runs"], series, "particles.seed=%d" % seed)
+
+
+def record_path(series, seed):
+    return os.path.join(PLACES["records"], series, "seed%d.json" % seed)
+
+
+def last_phase(job):
+    with open(os.path.join(ROOT, job), "rb") as f:
+        return tomllib.load(f)["phase"][-1]["name"]
+
+
+def newest_checkpoint(out_dir):
+    import h5py
+    best, step = None, -1
+    for path in glob.glob(os.path.join(out_dir, "checkpoint-*.h5")):
+        try:
+            with h5py.File(path, "r") as f:
+                s = int(f["state"].attrs["step"])
+        except Exception:
+            continue  # a damaged file is no place to resume from
+        if s > step:
+            best, step = path, s
+    return best
+
+
+def command(cfg, series, seed, ranks, binary, nice):
+    s = cfg["by_name"][series]
+    cmd = (["nice", "-n", str(nice)] if nice else []) + ["mpirun", "-np", str(ranks), binary, s["job"],
+                                                         "--output", run_dir(series, seed)]
+    for kv in ["particles.seed=%d" % seed] + cfg.get("set", []) + s.get("set", []):
+        cmd += ["--set", kv]
+    return cmd
+
+
+def env():
+    e = dict(os.environ)
+    if os.getuid() == 0:
+        e.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    e.setdefault("OMPI_MCA_rmaps_base_oversubscribe", "1")
+    return e
+
+
+def finished(cfg, series, seed):
+    return os.path.exists(os.path.join(run_dir(series, seed), "checkpoint-%s.h5" % last_phase(cfg["by_name"][series]["job"])))
+
+
+def write_record(series, seed, wall_minutes=None):
+    from .ensemble import record
+    rec = record(run_dir(series, seed), seed, series)
+    rec["run"] = os.path.relpath(rec["run"], ROOT) if rec["run"].startswith(ROOT + os.sep) else rec["run"]
+    rec["wall_minutes"] = wall_minutes
+    os.makedirs(os.path.dirname(record_path(series, seed)), exist_ok=True)
+    with open(record_path(series, seed), "w") as f:
+        json.dump(rec, f, indent=0, sort_keys=True)
+    return rec
+
+
+def run_part(cfg, series, seeds, ranks, binary, nice):
+    from .report import write_series_summary
+    for seed in seeds:
+        out = run_dir(series, seed)
+        if not finished(cfg, series, seed):
+            cmd = command(cfg, series, seed, ranks, binary, nice)
+            ckpt = newest_checkpoint(out)
+            if ckpt:
+                cmd += ["--restart", ckpt]
+            os.makedirs(out, exist_ok=True)
+            print("[%s seed %d] %s" % (series, seed, "resuming from " + os.path.basename(ckpt) if ckpt else "starting"), flush=True)
+            t0 = time.time()
+            with open(out + ".log", "a") as log:
+                r = subprocess.run(cmd, cwd=ROOT, env=env(), stdout=log, stderr=subprocess.STDOUT)
+            if r.returncode != 0:
+                sys.exit("[%s seed %d] pardem-mpi stopped with status %d (log %s.log); run the same command "
+                         "again to resume" % (series, seed, r.returncode, out))
+            wall = (time.time() - t0) / 60
+            print("[%s seed %d] finished in %.1f min" % (series, seed, wall), flush=True)
+        else:
+            wall = None
+        if wall is not None or not os.path.exists(record_path(series, seed)):
+            write_record(series, seed, wall)
+        write_series_summary(cfg, series)
+
+
+def status(cfg):
+    seeds = cfg["seeds"]
+    remaining = 0
+    for s in cfg["series"]:
+        done = [x for x in seeds if os.path.exists(record_path(s["name"], x))]
+        remaining += len(seeds) - len(done)
+        print("%-14s %2d of %d records %s" % (s["name"], len(done), len(seeds), done))
+    print("%d realizations remain: about %.0f min at 4 min each (N = 9261, 2 quiet cores; on a shared "
+          "machine --ranks 1 is faster, same results); tools/pardem-ensemble run --series NAME runs the "
+          "missing ones of a series" % (remaining, 4.0 * remaining))
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="pardem-ensemble", description=__doc__.splitlines()[0])
+    ap.add_argument("--config", default=CONFIG, help="campaign file (default jobs/ensemble/campaign.toml)")
+    ap.add_argument("--work", help="put runs in WORK/run and records in WORK/records (default run/ensemble, "
+                    "docs/ensemble/records)")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run", help="run (or resume) a part: some seeds of one series")
+    r.add_argument("--series", required=True)
+    r.add_argument("--seeds", help="e.g. 2013-2015,2020 (default: the campaign's seeds)")
+    r.add_argument("--ranks", type=int)
+    r.add_argument("--nice", type=int, default=10)
+    r.add_argument("--record-only", action="store_true", help="only (re)write the records of finished runs")
+    sub.add_parser("status")
+    rep = sub.add_parser("report", help="ensemble tables, the claim table in docs/reproduction.md, figures")
+    rep.add_argument("--figures", default=os.path.join(ROOT, "docs", "figures"))
+    rep.add_argument("--reproduction", default=os.path.join(ROOT, "docs", "reproduction.md"))
+    args = ap.parse_args(argv)
+    cfg = load_config(args.config)
+    if args.work:
+        PLACES.update(runs=os.path.join(args.work, "run"), records=os.path.join(args.work, "records"))
+    if args.cmd == "status":
+        status(cfg)
+        return 0
+    if args.cmd == "report":
+        from .report import write_report
+        write_report(cfg, args.figures, args.reproduction)
+        return 0
+    if args.series not in cfg["by_name"]:
+        ap.error("unknown series %r (jobs/ensemble/campaign.toml has %s)" % (args.series, ", ".join(cfg["by_name"])))
+    seeds = parse_seeds(args.seeds, cfg["seeds"])
+    if args.record_only:
+        from .report import write_series_summary
+        for seed in seeds:
+            if finished(cfg, args.series, seed):
+                write_record(args.series, seed)
+        write_series_summary(cfg, args.series)
+        return 0
+    binary = os.environ.get("PARDEM_BIN", os.path.join(ROOT, "build", "bin", "pardem-mpi"))
+    run_part(cfg, args.series, seeds, args.ranks or cfg.get("ranks", 2), binary, args.nice)
+    return 0
