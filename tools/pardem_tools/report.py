@@ -140,7 +140,7 @@ def claims(recs):
                  "mostly perpendicular", txt, sign_verdict(ds, -1)))
     p = stats.paired({s: abs(v) if v is not None else None for s, v in scalar(m1, "a4_density_tau0.5").items()},
                      {s: abs(v) if v is not None else None for s, v in scalar(m0, "a4_density_tau0.5").items()})
-    rows.append(("order-four contact anisotropy with friction (|a4| of P(theta) at tau 0.5, paired mu 0.1 - 0)",
+    rows.append(("order-four contact anisotropy with friction (abs(a4) of P(theta) at tau 0.5, paired mu 0.1 - 0)",
                  "with friction", interval_text(p), sign_verdict([p])))
     return rows
 
@@ -218,6 +218,7 @@ def write_report(cfg, figures, reproduction):
     from .campaign import PLACES
     from . import report_figures
     RECORDS = PLACES["records"]
+    os.makedirs(RECORDS, exist_ok=True)
     recs = {s["name"]: load_records(RECORDS, s["name"]) for s in cfg["series"]}
     counts = ", ".join("%s: %d" % (k, len(v)) for k, v in recs.items())
     block = "\n".join([BEGIN, "", "Realizations per series: %s (campaign: %d seeds each). Verdicts need n >= %d in every "

@@ -15,6 +15,7 @@
 - ``moving_average``: the average over a window of the x axis (e.g. tau), stated by the caller.
 """
 import math
+import warnings
 
 import numpy as np
 
@@ -40,7 +41,8 @@ def mean_sem(values, axis=0):
     """(mean, standard error, n) over ``axis``, ignoring NaN; sem is NaN for n < 2."""
     v = np.asarray(values, np.float64)
     n = np.sum(np.isfinite(v), axis=axis)
-    with np.errstate(invalid="ignore", divide="ignore"):
+    with np.errstate(invalid="ignore", divide="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)   # all-NaN columns: NaN, said by n = 0
         mean = np.nanmean(v, axis=axis) if v.size else np.nan
         sd = np.sqrt(np.nansum((v - np.expand_dims(mean, axis)) ** 2, axis=axis) / (n - 1))
         sem = np.where(n >= 2, sd / np.sqrt(np.maximum(n, 1)), np.nan)
