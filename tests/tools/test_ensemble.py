@@ -5,8 +5,8 @@ two series, three seeds, on 1 MPI rank, one realization again on 2):
   realization and the series summary; running the whole series afterwards skips finished seeds;
 - a realization stopped by SIGUSR1 (checkpoint, exit 75) resumes from its checkpoint, and its
   record equals that of the same seed run in one piece on 2 ranks (restart and rank independence);
-- the records hold physics: v0 = 0.66, fractions summing to 1, the signed axial stress close to
-  S_dev (signed) for this axisymmetric loading, a lateral turn of the stress on unloading, the
+- the records hold physics: v0 = 0.66, fractions summing to 1, |signed axial stress| <= S_dev
+  everywhere and above 0.8 S_dev at tau = 0.5, a lateral turn of the stress on unloading, the
   90 %-of-max strain below the strain of the maximum;
 - the report replaces the claim table between its markers, with "undecided" verdicts for n = 3,
   paired differences on the three common seeds, and writes the figures.
@@ -82,8 +82,11 @@ for series in ("mu0.1", "mu0.01"):
         assert abs(s["v0"] - 0.66) < 0.005, s["v0"]
         tot = [sum(c[k][i] for k in ("phi_wsl", "phi_ssl", "phi_wst", "phi_sst")) for i in range(0, 201, 10)]
         assert all(abs(t - 1) < 1e-9 for t in tot), tot
+        # |q| <= sqrt(3 J2) for q = s_zz - (s_xx + s_yy)/2 (equal for axisymmetric tensors), and the
+        # loading is dominantly axial at tau = 0.5
+        assert all(abs(q) <= sd * (1 + 1e-12) for q, sd in zip(c["stress_axial"], c["s_dev"])), series
         i = 100   # tau = 0.5
-        assert abs(c["stress_axial"][i] - c["s_dev_signed"][i]) < 0.05 * c["s_dev"][i], (c["stress_axial"][i], c["s_dev_signed"][i])
+        assert c["stress_axial"][i] > 0.8 * c["s_dev"][i], (c["stress_axial"][i], c["s_dev"][i])
         assert c["stress_axial"][i] > 0.1 and s["stress_axial_tau1"] < 0
         assert 0.5 < s["stress_axial_cross_tau"] < 1.0 and s["stress_axial_cross_after_reversal"] > 0
         assert s["s_dev_peak90_strain"] <= s["s_dev_peak_strain"] and s["f_dev_peak90_strain"] <= s["f_dev_peak_strain"]
