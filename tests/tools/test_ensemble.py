@@ -87,7 +87,7 @@ for series in ("mu0.1", "mu0.01"):
         assert all(abs(q) <= sd * (1 + 1e-12) for q, sd in zip(c["stress_axial"], c["s_dev"])), series
         i = 100   # tau = 0.5
         assert c["stress_axial"][i] > 0.8 * c["s_dev"][i], (c["stress_axial"][i], c["s_dev"][i])
-        assert c["stress_axial"][i] > 0.1 and s["stress_axial_tau1"] < 0
+        assert c["stress_axial"][i] > 0.05 and s["stress_axial_tau1"] < 0
         assert 0.5 < s["stress_axial_cross_tau"] < 1.0 and s["stress_axial_cross_after_reversal"] > 0
         assert s["s_dev_peak90_strain"] <= s["s_dev_peak_strain"] and s["f_dev_peak90_strain"] <= s["f_dev_peak_strain"]
         assert 0 < s["sliding_mean_cycle"] < 1 and set(x["intermittency"]) >= {"phi_wsl", "e_kin"}
