@@ -30,9 +30,18 @@ if(NOT HDF5_IS_PARALLEL)
   message(FATAL_ERROR "pardem-mpi needs a parallel (MPI) HDF5; on Debian install libhdf5-openmpi-dev")
 endif()
 
-# Optional dependencies: found now, used by later work (load balancing, energy minimisation).
+# PETSc (TAO) is required: the paper jobs prepare their packings with phase kind "minimize", and
+# a job file must not mean different things on different builds.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PETSC IMPORTED_TARGET petsc)
+if(NOT PETSC_FOUND)
+  message(FATAL_ERROR "pardem-mpi needs PETSc (TAO) for energy minimisation; on Debian install "
+                      "petsc-dev (tools/install-deps), or point PKG_CONFIG_PATH at petsc.pc")
+endif()
+add_feature_info(PETSc PETSC_FOUND "TAO energy minimisation (phase kind minimize)")
+
+# Optional dependencies: found now, used by later work (load balancing).
 pardem_optional_dependency(METIS "graph partitioner for load balancing (later work)")
-pardem_optional_dependency(PETSc "TAO energy minimisation (later work)")
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 # Bitwise reproducibility: never contract a*b+c into an FMA behind our back (different kernel
