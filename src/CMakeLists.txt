@@ -65,11 +65,11 @@ pardem_module(contact DEPENDS core)
 pardem_module(forces DEPENDS contact neighbors)
 pardem_module(integrate DEPENDS particles box)
 pardem_module(analysis DEPENDS parallel forces)
+pardem_module(engine DEPENDS decomposition halo neighbors forces integrate)
 pardem_module(io DEPENDS core parallel particles LIBRARIES pardem_hdf5
               PRIVATE_LIBRARIES tomlplusplus::tomlplusplus)
 pardem_module(minimize DEPENDS core parallel LIBRARIES PkgConfig::PETSC)
-pardem_module(run DEPENDS core parallel box particles decomposition halo neighbors contact forces
-              integrate analysis io minimize)
+pardem_module(run DEPENDS engine analysis io minimize)
 
 # The declared table, read by tests/build/test_module_table.py.
 get_property(_table GLOBAL PROPERTY PARDEM_MODULE_TABLE)

@@ -51,7 +51,7 @@ void CartesianDecomposition::halo_ranks(const FixedPos& p, const std::array<doub
     if (from_hi <= halo[a]) cand[a][ncand[a]++] = c + 1;
   }
   const size_t first = out.size();
-  const int self = owner(p);
+  const int self = rank_;  // (not owner(p): a minimiser keeps particles that left the region)
   for (int i = 0; i < ncand[0]; ++i)
     for (int j = 0; j < ncand[1]; ++j)
       for (int k = 0; k < ncand[2]; ++k) {

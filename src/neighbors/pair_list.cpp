@@ -97,17 +97,19 @@ void build_pair_list(const ParticleStore& s, const Box& box, const CellGrid& g, 
   stats.cells = static_cast<std::int64_t>(g.cell_begin.size()) - 1;
 }
 
+HistoryRecord history_of(const PairList& list, const ParticleStore& s, size_t k) {
+  const GlobalId gi = s.gid[list.lo[k]], gj = s.gid[list.hi[k]];
+  HistoryRecord r;
+  r.a = std::min(gi, gj);
+  r.b = std::max(gi, gj);
+  r.xi = gi < gj ? list.xi[k] : Vec3(-list.xi[k]);
+  r.state = list.state[k];
+  return r;
+}
+
 void extract_history(const PairList& list, const ParticleStore& s, std::vector<HistoryRecord>& out) {
-  for (size_t k = 0; k < list.size(); ++k) {
-    if (!(list.state[k] & kTouching)) continue;
-    const GlobalId gi = s.gid[list.lo[k]], gj = s.gid[list.hi[k]];
-    HistoryRecord r;
-    r.a = std::min(gi, gj);
-    r.b = std::max(gi, gj);
-    r.xi = gi < gj ? list.xi[k] : Vec3(-list.xi[k]);
-    r.state = list.state[k];
-    out.push_back(r);
-  }
+  for (size_t k = 0; k < list.size(); ++k)
+    if (list.state[k] & kTouching) out.push_back(history_of(list, s, k));
 }
 
 }  // namespace pardem

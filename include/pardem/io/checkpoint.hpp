@@ -13,21 +13,14 @@
 #include "pardem/core/types.hpp"
 #include "pardem/parallel/comm.hpp"
 #include "pardem/particles/history_record.hpp"
+#include "pardem/particles/particle_row.hpp"
 
 namespace pardem::io {
 
 constexpr std::int64_t kCheckpointVersion = 1;
 constexpr const char* kCheckpointFormat = "pardem-mpi checkpoint";
 
-// One particle's complete state: the unit in which starting states are distributed to ranks.
-struct ParticleRow {
-  GlobalId id = 0;
-  std::uint32_t unused = 0;
-  FixedPos pos{}, pos_ref{};  // fixed-point fractions of the box; pos_ref: at the last rebuild
-  std::uint64_t key = 0;      // summation-order key of the last rebuild (0: compute one)
-  double radius = 0, mass = 0, inertia = 0;
-  double v[3] = {0, 0, 0}, w[3] = {0, 0, 0}, f[3] = {0, 0, 0}, t[3] = {0, 0, 0};
-};
+using pardem::ParticleRow;  // (particles/particle_row.hpp)
 
 // Where the run stands.
 struct RunState {

@@ -56,6 +56,9 @@ void build_pair_list(const ParticleStore& s, const Box& box, const CellGrid& gri
                      const std::vector<HistoryRecord>& history, PairList& list,
                      NeighborStats& stats);
 
+// Entry k of the list as a record: canonical id pair a < b, spring oriented from a to b.
+HistoryRecord history_of(const PairList& list, const ParticleStore& s, size_t k);
+
 // The touching entries of the list as records (only pairs with at least one owned member exist).
 void extract_history(const PairList& list, const ParticleStore& s, std::vector<HistoryRecord>& out);
 

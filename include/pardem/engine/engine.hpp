@@ -1,0 +1,183 @@
+#pragma once
+// One rank's DEM state (particles, pair list and contact history, cells, decomposition, halo,
+// box, contact law) and the operations on it: set the box, advance one step, evaluate forces
+// (with exact sums of the elastic energy and the virial when asked), rebuild when needed, owned
+// rows in and out. It writes no files, knows no phases and handles no signals: the drivers in
+// run/ do (docs/architecture.md).
+//
+// Collective calls (every rank of the communicator, in the same order) are marked so.
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "pardem/box/box.hpp"
+#include "pardem/core/timer.hpp"
+#include "pardem/decomposition/decomposition.hpp"
+#include "pardem/forces/forces.hpp"
+#include "pardem/halo/halo.hpp"
+#include "pardem/neighbors/pair_list.hpp"
+#include "pardem/parallel/comm.hpp"
+#include "pardem/particles/history_record.hpp"
+#include "pardem/particles/particle_row.hpp"
+#include "pardem/particles/particle_store.hpp"
+
+namespace pardem {
+
+enum class Integrator {
+  Predictor,  // dissipative forces from the predicted full-step velocity (second order)
+  HalfStep    // from the half-step velocity, as LAMMPS and LIGGGHTS (first order)
+};
+
+struct EngineConfig {
+  contact::LawParams law;
+  BackgroundDamping damping;
+  KernelChoice kernel;
+  Integrator integrator = Integrator::Predictor;
+  double dt = 0.0;
+  double skin = 0.0;         // Verlet skin (length)
+  double r_max = 0.0;        // largest radius of all particles: the cutoff is 2 r_max + skin
+  double max_overlap = 0.6;  // blow-up: delta / min(a_i, a_j) above this stops the run
+  double tc_min = 0.0;       // contact time of the lightest pair (only in diagnoses)
+};
+
+// Flags any rank may raise for the caller in the step's one reduction (a signal arrived, a
+// wall-time checkpoint is due); the engine only carries them.
+struct StepVotes {
+  bool stop = false;
+  bool checkpoint = false;
+};
+
+// Sums over every touching contact of the last recorded evaluation, exact over all ranks (the
+// same bits on any rank count).
+struct ContactSums {
+  double elastic_normal = 0.0;     // sum kn delta^2 / 2
+  Mat3 virial = Mat3::Zero();      // sum f_c (x) d_c (force on the lower-key particle, branch)
+  std::int64_t contacts = 0;
+};
+
+// How the engine starts from its rows.
+enum class EngineStart {
+  Fresh,   // compute keys and rebuild references, then the forces of the state (t = 0)
+  Resume   // the rows carry keys, references and forces of their step (a checkpoint): keep them,
+           // so that the run continues bit for bit
+};
+
+class Engine {
+ public:
+  // Collective. `rows`: this rank's share of the particles (ids 0..N-1 over all ranks, on any
+  // rank); `records`: contact histories (each on any rank, duplicates allowed). Both go to the
+  // owners under `decomposition`; `box_ref` is the box of the rows' last rebuild (Resume).
+  Engine(const Comm& comm, const EngineConfig& config, std::unique_ptr<Decomposition> decomposition,
+         const Box& box, const Box& box_ref, std::vector<ParticleRow> rows,
+         std::vector<HistoryRecord> records, EngineStart start);
+  ~Engine();
+  Engine(const Engine&) = delete;
+  Engine& operator=(const Engine&) = delete;
+
+  // --- time stepping (collective) ---------------------------------------------------------
+  // One step to the box lengths `next` (affine: the fractional positions follow the box):
+  // kick-drift, one max-reduction of six numbers (the engine's four and the caller's two
+  // votes), rebuild if needed, forces (kept for the analysis when `record`), kick. Returns the
+  // votes of all ranks. A blow-up throws NumericalError after calling the blow-up handler.
+  StepVotes step(const Vec3& next, bool record, StepVotes votes = {});
+  // Forces of the present state (springs not advanced), kept for the analysis when `record`.
+  void evaluate_forces(bool record);
+  // Forces and samples of the present state for the analysis, leaving forces, torques and
+  // springs as they were (a state read from a checkpoint continues exactly as it would have).
+  void record_without_advancing();
+  // Exact sums of the last recorded evaluation (evaluate_forces(true) or step(.., true)).
+  ContactSums contact_sums() const;
+  // Migration, ghosts, keys and pair list now (at the same step on every rank).
+  void rebuild();
+  // Moves every particle to its owner under `next` and rebuilds (at the same step on every rank).
+  void switch_decomposition(std::unique_ptr<Decomposition> next);
+  // Called, collectively, when a blow-up is found, before NumericalError is thrown; returns text
+  // appended to the diagnosis (e.g. where the emergency checkpoint went).
+  void set_blowup_handler(std::function<std::string()> handler) { blowup_handler_ = std::move(handler); }
+  // Marks this rank's state as not finite: the next step stops the run with a diagnosis (a test
+  // hook of the drivers injects faults through this).
+  void mark_non_finite() { non_finite_ = true; }
+
+  // --- seams for a minimiser (ownership frozen between migrate() calls) -------------------
+  // Owned particles, in the engine's order (stable until the next migrating rebuild): ids and
+  // real coordinates / forces as n_owned x 3 arrays.
+  std::vector<GlobalId> owned_ids() const;
+  std::vector<double> owned_positions() const;
+  std::vector<double> owned_forces() const;
+  void set_owned_positions(const std::vector<double>& x);  // real coordinates, wrapped into the box
+  void displace_owned(const std::vector<double>& dx);
+  // Collective: ghosts follow the owned particles; the pair list is rebuilt, without migration,
+  // when the displacements since the last rebuild ask for it. Then evaluate_forces as needed.
+  void refresh();
+  // Collective: a full rebuild with migration (between outer iterations of a minimiser).
+  void migrate() { rebuild(); }
+
+  // --- rows in and out -----------------------------------------------------------------------
+  std::vector<ParticleRow> owned_rows() const;
+  // Each touching contact of the present list once over all ranks: by the rank that owns its
+  // lower-id particle, oriented from that id.
+  std::vector<HistoryRecord> owned_contacts() const;
+
+  // --- state ---------------------------------------------------------------------------------
+  const Comm& comm() const { return comm_; }
+  const EngineConfig& config() const { return config_; }
+  const Box& box() const { return box_; }
+  const Box& box_ref() const { return box_ref_; }
+  void set_box(const Vec3& lengths) { box_ = Box(lengths); }  // affine, between steps
+  const ParticleStore& store() const { return store_; }
+  ParticleStore& store() { return store_; }
+  const PairList& pairs() const { return list_; }
+  const Decomposition& decomposition() const { return *dec_; }
+  const Halo& halo() const { return *halo_; }
+  const std::vector<ContactSample>& samples() const { return samples_; }
+  bool samples_current() const { return samples_current_; }
+  void free_samples();  // after their output step: they would add to a checkpoint's peak memory
+  const ForceReport& force_report() const { return force_report_; }
+  double cutoff() const { return cutoff_; }
+  std::int64_t total_particles() const { return total_particles_; }
+  double time() const { return time_; }
+  std::int64_t step_count() const { return step_; }
+  void set_clock(std::int64_t step, double time) { step_ = step; time_ = time; }
+  std::int64_t rebuilds() const { return rebuilds_; }
+  std::int64_t work() const { return static_cast<std::int64_t>(list_.size()); }  // this rank's pair-list entries
+  std::int64_t pairs_evaluated() const { return pairs_evaluated_; }
+  std::int64_t pairs_touching() const { return pairs_touching_; }
+  Timers& timers() { return timers_; }
+  const Timers& timers() const { return timers_; }
+
+ private:
+  void rebuild(bool new_keys, bool migrate);
+  void forces(bool record, double spring_dt);
+  bool rebuild_due(double max_displacement) const;
+  void check_step(const std::array<double, 6>& red, const std::array<double, 6>& mine, double max_step);
+  [[noreturn]] void stop_numerical(bool mine, const std::string& message);
+  void fill_store(const std::vector<ParticleRow>& rows);
+  std::vector<HistoryRecord> records_to_owners(const std::vector<HistoryRecord>& records) const;
+
+  const Comm& comm_;
+  EngineConfig config_;
+  double cutoff_ = 0.0;
+  std::unique_ptr<Decomposition> dec_;
+  std::unique_ptr<Halo> halo_;
+  Box box_, box_ref_;
+  ParticleStore store_;
+  PairList list_;
+  CellGrid cells_;
+  std::vector<HistoryRecord> records_;
+  bool records_pending_ = false;  // records_ holds contacts read with the rows (first rebuild)
+  std::vector<ContactSample> samples_;
+  bool samples_current_ = false;  // samples_ are of the present state
+  ForceReport force_report_;
+  bool non_finite_ = false;
+  std::function<std::string()> blowup_handler_;
+  std::int64_t total_particles_ = 0;
+  double time_ = 0.0;
+  std::int64_t step_ = 0, rebuilds_ = 0;
+  std::int64_t pairs_evaluated_ = 0, pairs_touching_ = 0;  // summed over evaluations (this rank)
+  Timers timers_;
+};
+
+}  // namespace pardem

@@ -1,0 +1,75 @@
+#pragma once
+// What a job implies before anything runs (the derived physics, the phases' boxes and step
+// counts), and where the run stands while it runs (RunProgress: what a checkpoint stores besides
+// the engine's state).
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "pardem/box/strain_path.hpp"
+#include "pardem/contact/linear_spring_dashpot.hpp"
+#include "pardem/engine/engine.hpp"
+#include "pardem/io/job.hpp"
+
+namespace pardem {
+
+struct PhasePlan {
+  io::PhaseSpec spec;
+  Vec3 box_begin, box_end, box_min;
+  std::int64_t steps = 0;
+  CosineCycle cycle;  // deform phases
+};
+
+struct Derived {
+  double r_min = 0, r_mean = 0, r_max = 0;
+  contact::PairTiming smallest, mean, largest;  // normal law, pairs (r, r)
+  contact::PairTiming tangential_smallest;
+  double tc_min = 0, dt = 0, dt_bound = 0;
+  double m_min = 0;
+  KernelChoice kernel;
+};
+
+// Where the run stands. The drivers update it; the Checkpointer stores it (io::RunState).
+struct RunProgress {
+  bool from_checkpoint = false;  // the particles came from a checkpoint (restart or branch)
+  bool resuming = false;         // a restart: continue phase `resume_phase` at `resume_step`
+  size_t resume_phase = 0;
+  std::int64_t resume_step = 0;
+  double checkpoint_dt = 0.0;
+  size_t phase = 0;              // the phase being run (for an emergency checkpoint) ...
+  std::int64_t phase_step = 0;   // ... and its steps done at the start of the current step
+  Vec3 phase_box = Vec3::Ones(); // the box when the current phase began
+  Vec3 strain_reference = Vec3::Ones();
+  bool has_reference = false;    // an element test has started (tau = 0 was passed)
+  Vec3 strain_rate = Vec3::Zero();
+  std::array<std::uint64_t, 4> rng{};
+  std::int64_t steps_done = 0;
+  int polar_index = 0;
+  double last_polar_tau = NAN;   // tau of the last polar output (no duplicate at a phase boundary)
+  double max_inertial = 0.0;
+};
+
+// Global sizes of the particles (exact sums: the plan must not depend on the rank count).
+struct ParticleTotals {
+  std::int64_t count = 0;
+  double r_min = 0, r_max = 0, r_mean = 0;
+  double volume = 0;  // sum of particle volumes
+};
+
+// Validates the job's physics (throws JobError naming the key) and derives dt, tc, the kernel.
+Derived derive_physics(const io::Job& job, const ParticleTotals& totals, bool force_general_kernel);
+EngineConfig engine_config(const io::Job& job, const Derived& d);
+
+// The boxes and step counts of the phases, from the box `progress.phase_box` at which the
+// phase `progress.resume_phase` begins (earlier phases are done: no steps, box `current`).
+std::vector<PhasePlan> plan_phases(const io::Job& job, const Derived& d, const RunProgress& progress,
+                                   double particle_volume, const Vec3& current);
+
+// The decomposition the job asks for on `size` ranks, checked against the smallest box of the
+// plan (JobError naming the key otherwise).
+std::unique_ptr<Decomposition> job_decomposition(const io::Job& job, const std::vector<PhasePlan>& plan,
+                                                 const Vec3& box, double cutoff, int rank, int size);
+
+}  // namespace pardem

@@ -1,0 +1,200 @@
+// The step loop: kick-drift, affine box change, one global decision (rebuild? blow-up? the
+// caller's votes), halo, forces, kick. The only per-step collective is one max-reduction of six
+// numbers.
+#include "pardem/engine/engine.hpp"
+
+#include <algorithm>
+#include <climits>
+#include <numeric>
+
+#include "pardem/core/error.hpp"
+#include "pardem/core/log.hpp"
+#include "pardem/integrate/verlet.hpp"
+
+namespace pardem {
+
+Engine::Engine(const Comm& comm, const EngineConfig& config, std::unique_ptr<Decomposition> decomposition,
+               const Box& box, const Box& box_ref, std::vector<ParticleRow> rows,
+               std::vector<HistoryRecord> records, EngineStart start)
+    : comm_(comm), config_(config), cutoff_(2.0 * config.r_max + config.skin),
+      dec_(std::move(decomposition)), box_(box), box_ref_(start == EngineStart::Resume ? box_ref : box) {
+  halo_ = std::make_unique<Halo>(comm_, *dec_);
+  total_particles_ = comm_.sum(static_cast<std::int64_t>(rows.size()));
+  fill_store(rows);
+  std::vector<ParticleRow>().swap(rows);
+  if (start == EngineStart::Resume) {
+    records_ = records_to_owners(records);
+    records_pending_ = true;
+  }
+  // A checkpoint brings the keys, reference positions and forces of its step: reusing them (not
+  // recomputing) is what makes a restart continue bit for bit.
+  rebuild(start == EngineStart::Fresh, true);
+  if (start == EngineStart::Fresh) evaluate_forces(true);  // forces at t = 0 start the integrator
+}
+
+Engine::~Engine() = default;
+
+void Engine::rebuild() { rebuild(true, true); }
+
+void Engine::rebuild(bool new_keys, bool migrate) {
+  if (!records_pending_) {  // (after rows were read, records_ already holds their contacts)
+    records_.clear();
+    extract_history(list_, store_, records_);
+  }
+  records_pending_ = false;
+  store_.drop_ghosts();
+  if (migrate) {
+    ScopedTimer t(timers_, Section::Halo);
+    halo_->migrate(store_, records_);
+  }
+  ScopedTimer t(timers_, Section::Neighbors);
+  if (new_keys) {
+    for (Index i = 0; i < store_.n_owned; ++i) {
+      store_.key[i] = spatial_key(store_.pos[i], store_.gid[i]);
+      store_.pos_ref[i] = store_.pos[i];
+    }
+    box_ref_ = box_;
+  }
+  // Owned particles in key order: the force loop then walks memory in space order. (Not when
+  // ownership is frozen: a minimiser's arrays keep their order; the sums do not depend on it.)
+  if (migrate) {
+    std::vector<Index> order(static_cast<size_t>(store_.n_owned));
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](Index a, Index b) { return store_.key[a] < store_.key[b]; });
+    store_.permute_owned(order);
+  }
+  sort_unique(records_);
+
+  std::array<double, 3> halo, begin, width;
+  for (int a = 0; a < 3; ++a) {
+    halo[a] = cutoff_ / box_.length(a);
+    dec_->extent(a, begin[a], width[a]);
+  }
+  {
+    ScopedTimer h(timers_, Section::Halo);
+    halo_->build_ghosts(store_, halo);
+  }
+  build_cells(store_, box_, cutoff_, begin, width, halo, cells_);
+  NeighborStats stats;
+  build_pair_list(store_, box_, cells_, config_.skin, records_, list_, stats);
+  ++rebuilds_;
+}
+
+void Engine::evaluate_forces(bool record) { forces(record, 0.0); }
+
+// spring_dt: the time over which the tangential springs grow (dt in a step, 0 when the forces of
+// the present state are evaluated without advancing it, e.g. at t = 0).
+void Engine::forces(bool record, double spring_dt) {
+  {
+    ScopedTimer t(timers_, Section::Halo);
+    halo_->forward(store_, config_.kernel.friction);
+  }
+  ScopedTimer t(timers_, Section::Pair);
+  compute_forces(store_, list_, box_, config_.law, config_.damping, spring_dt, config_.kernel,
+                 record ? &samples_ : nullptr, force_report_);
+  samples_current_ = record;
+  pairs_evaluated_ += static_cast<std::int64_t>(list_.size());
+  pairs_touching_ += force_report_.touching;
+}
+
+void Engine::record_without_advancing() {
+  const std::vector<Vec3> f = store_.f, t = store_.t, xi = list_.xi;
+  const std::vector<std::uint8_t> state = list_.state;
+  forces(true, 0.0);
+  store_.f = f;
+  store_.t = t;
+  list_.xi = xi;
+  list_.state = state;
+}
+
+void Engine::free_samples() {
+  std::vector<ContactSample>().swap(samples_);
+  samples_current_ = false;
+}
+
+// Rebuild when a pair that was beyond a_i + a_j + skin at the last rebuild could now touch:
+// two displacements plus the affine shrinkage of the gap (lambda = smallest length ratio).
+bool Engine::rebuild_due(double max_displacement) const {
+  double lambda = 1.0;
+  for (int a = 0; a < 3; ++a) lambda = std::min(lambda, box_.length(a) / box_ref_.length(a));
+  const double allowance = lambda * config_.skin - (1.0 - lambda) * 2.0 * config_.r_max;
+  return 2.0 * max_displacement >= allowance;
+}
+
+StepVotes Engine::step(const Vec3& next_box, bool record, StepVotes votes) {
+  const double dt = config_.dt;
+  const bool rotation = config_.kernel.friction;
+  MotionReport motion;
+  {
+    ScopedTimer t(timers_, Section::Integrate);
+    const Box next(next_box);
+    kick_drift(store_, box_, next, dt, rotation, motion, config_.integrator == Integrator::Predictor);
+    box_ = next;  // affine: the fractional positions follow the box
+  }
+  // One reduction decides everything global: rebuild, blow-up, and the caller's votes.
+  std::array<double, 6> red{motion.max_displacement, motion.max_step, force_report_.max_overlap_ratio,
+                            non_finite_ ? 1.0 : 0.0, votes.stop ? 1.0 : 0.0, votes.checkpoint ? 1.0 : 0.0};
+  const std::array<double, 6> mine = red;  // (no allocation in the step loop)
+  MPI_Allreduce(MPI_IN_PLACE, red.data(), static_cast<int>(red.size()), MPI_DOUBLE, MPI_MAX, comm_.raw());
+  check_step(red, mine, motion.max_step);
+  if (rebuild_due(red[0])) rebuild(true, true);
+  forces(record, dt);
+  {
+    ScopedTimer t(timers_, Section::Integrate);
+    non_finite_ = kick(store_, dt, rotation) >= 0;
+  }
+  ++step_;
+  time_ += dt;
+  return {red[4] > 0, red[5] > 0};
+}
+
+// The blow-up checks of a step, on the reduced numbers (red) and this rank's (mine).
+void Engine::check_step(const std::array<double, 6>& red, const std::array<double, 6>& mine, double max_step) {
+  const double dt = config_.dt, tc = config_.tc_min, skin = config_.skin;
+  if (red[3] > 0) {
+    std::string msg;
+    if (non_finite_) {
+      const Index i = first_non_finite(store_);
+      const Vec3 x = box_.position(store_.pos[i]);
+      msg = format("non-finite state after step %lld (t = %.6g): particle %u at (%.6g, %.6g, %.6g) has "
+                   "v = (%.4g, %.4g, %.4g), f = (%.4g, %.4g, %.4g); dt = %.4g = tc_min / %.4g",
+                   static_cast<long long>(step_), time_, store_.gid[i], x[0], x[1], x[2],
+                   store_.v[i][0], store_.v[i][1], store_.v[i][2], store_.f[i][0], store_.f[i][1],
+                   store_.f[i][2], dt, tc / dt);
+    }
+    stop_numerical(non_finite_, msg);
+  }
+  if (red[2] > config_.max_overlap) {
+    const auto& r = force_report_;
+    stop_numerical(mine[2] == red[2],
+                   format("overlap too large at step %lld (t = %.6g): particles %u and %u overlap by "
+                          "%.4g = %.4g of the smaller radius (limit safety.max_overlap = %.4g); "
+                          "dt = %.4g = tc_min / %.4g. Causes: a time step too large for the "
+                          "velocities, compression too fast or too far for kn, or a bad insertion",
+                          static_cast<long long>(step_), time_, r.worst_a, r.worst_b, r.worst_delta,
+                          r.max_overlap_ratio, config_.max_overlap, dt, tc / dt));
+  }
+  if (red[1] > skin) {
+    stop_numerical(mine[1] == red[1],
+                   format("particle %u moved %.4g in one step at step %lld (t = %.6g), more than the "
+                          "neighbor skin %.4g (speed %.4g > skin/dt = %.4g): contacts would be "
+                          "missed or tunnelled through. dt = %.4g = tc_min / %.4g",
+                          fastest_particle(store_, dt), max_step, static_cast<long long>(step_), time_,
+                          skin, max_step / dt, skin / dt, dt, tc / dt));
+  }
+}
+
+// The diagnosis of the rank that found the problem goes to every rank; the handler (an
+// emergency checkpoint) runs on the state as it is, on every rank (the decision was collective).
+void Engine::stop_numerical(bool mine, const std::string& message) {
+  int who = mine ? comm_.rank() : INT_MAX;
+  MPI_Allreduce(MPI_IN_PLACE, &who, 1, MPI_INT, MPI_MIN, comm_.raw());
+  int n = comm_.rank() == who ? static_cast<int>(message.size()) : 0;
+  MPI_Bcast(&n, 1, MPI_INT, who, comm_.raw());
+  std::string text = comm_.rank() == who ? message : std::string(static_cast<size_t>(n), ' ');
+  MPI_Bcast(text.data(), n, MPI_CHAR, who, comm_.raw());
+  if (blowup_handler_) text += blowup_handler_();
+  throw NumericalError("numerical blow-up: " + text);
+}
+
+}  // namespace pardem

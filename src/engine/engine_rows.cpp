@@ -1,0 +1,213 @@
+// Rows in and out of the engine: the start from rows (any rank) and their contacts, owned rows
+// and contacts for a checkpoint, the switch to a new decomposition, exact contact sums, and the
+// owned-coordinate seams of a minimiser.
+#include <algorithm>
+#include <stdexcept>
+
+#include "pardem/core/error.hpp"
+#include "pardem/engine/engine.hpp"
+#include "pardem/integrate/verlet.hpp"
+#include "pardem/parallel/blocks.hpp"
+#include "pardem/parallel/redistribute.hpp"
+
+namespace pardem {
+
+void Engine::fill_store(const std::vector<ParticleRow>& rows) {
+  const auto mine = send_rows(comm_, rows, [&](const ParticleRow& r) { return dec_->owner(r.pos); });
+  store_.resize(static_cast<Index>(mine.size()));
+  store_.n_owned = static_cast<Index>(mine.size());
+  for (size_t k = 0; k < mine.size(); ++k) {
+    const ParticleRow& r = mine[k];
+    const Index i = static_cast<Index>(k);
+    store_.gid[i] = r.id;
+    store_.key[i] = r.key;
+    store_.pos[i] = r.pos;
+    store_.pos_ref[i] = r.pos_ref;
+    store_.radius[i] = r.radius;
+    store_.mass[i] = r.mass;
+    store_.inertia[i] = r.inertia;
+    store_.inv_mass[i] = 1.0 / r.mass;
+    store_.inv_inertia[i] = 1.0 / r.inertia;
+    store_.v[i] = store_.vh[i] = store_.vp[i] = Vec3(r.v[0], r.v[1], r.v[2]);
+    store_.w[i] = store_.wh[i] = store_.wp[i] = Vec3(r.w[0], r.w[1], r.w[2]);
+    store_.f[i] = Vec3(r.f[0], r.f[1], r.f[2]);
+    store_.t[i] = Vec3(r.t[0], r.t[1], r.t[2]);
+  }
+}
+
+// Contacts read with the rows go to the owners of both their particles. Owners are found
+// through a directory distributed by id blocks (no rank holds a global table).
+std::vector<HistoryRecord> Engine::records_to_owners(const std::vector<HistoryRecord>& records) const {
+  const int P = comm_.size();
+  const std::int64_t N = total_particles_;
+  struct Owner { GlobalId id; int rank; };
+  std::vector<Owner> owned;
+  for (Index i = 0; i < store_.n_owned; ++i) owned.push_back({store_.gid[i], comm_.rank()});
+  const auto dir_in = send_rows(comm_, owned, [&](const Owner& o) { return block_of(o.id, N, P); });
+  const std::int64_t begin = block_begin(N, P, comm_.rank());
+  std::vector<int> owner_of(static_cast<size_t>(block_begin(N, P, comm_.rank() + 1) - begin), -1);
+  for (const Owner& o : dir_in) owner_of[static_cast<size_t>(o.id - begin)] = o.rank;
+  // Each record to the directory blocks of a and of b, tagged with the end it is for.
+  struct Tagged { HistoryRecord r; int end; int pad; };
+  std::vector<Tagged> tagged;
+  for (const HistoryRecord& r : records) {
+    tagged.push_back({r, 0, 0});
+    tagged.push_back({r, 1, 0});
+  }
+  const auto at_dir = send_rows(comm_, tagged, [&](const Tagged& t) { return block_of(t.end ? t.r.b : t.r.a, N, P); });
+  // ... and on to the owner of that end.
+  auto mine = send_rows(comm_, at_dir, [&](const Tagged& t) {
+    return owner_of[static_cast<size_t>((t.end ? t.r.b : t.r.a) - begin)];
+  });
+  std::vector<HistoryRecord> records_here;
+  for (const Tagged& t : mine) records_here.push_back(t.r);
+  sort_unique(records_here);
+  return records_here;
+}
+
+std::vector<ParticleRow> Engine::owned_rows() const {
+  std::vector<ParticleRow> rows(static_cast<size_t>(store_.n_owned));
+  for (Index i = 0; i < store_.n_owned; ++i) {
+    ParticleRow& r = rows[static_cast<size_t>(i)];
+    r.id = store_.gid[i];
+    r.pos = store_.pos[i];
+    r.pos_ref = store_.pos_ref[i];
+    r.key = store_.key[i];
+    r.radius = store_.radius[i];
+    r.mass = store_.mass[i];
+    r.inertia = store_.inertia[i];
+    for (int a = 0; a < 3; ++a) {
+      r.v[a] = store_.v[i][a];
+      r.w[a] = store_.w[i][a];
+      r.f[a] = store_.f[i][a];
+      r.t[a] = store_.t[i][a];
+    }
+  }
+  return rows;
+}
+
+std::vector<HistoryRecord> Engine::owned_contacts() const {
+  std::vector<HistoryRecord> records;
+  for (size_t k = 0; k < list_.size(); ++k) {
+    if (!(list_.state[k] & kTouching)) continue;
+    const Index lo = list_.lo[k], hi = list_.hi[k];
+    if (!store_.owned(store_.gid[lo] < store_.gid[hi] ? lo : hi)) continue;
+    records.push_back(history_of(list_, store_, k));
+  }
+  return records;
+}
+
+ContactSums Engine::contact_sums() const {
+  if (!samples_current_) throw Error("internal: contact_sums() needs a recorded force evaluation");
+  std::vector<ExactAccumulator> acc(10);
+  std::int64_t contacts = 0;
+  for (const ContactSample& c : samples_) {
+    if (!store_.owned(c.lo)) continue;  // counted by the rank owning lo, as the analysis does
+    ++contacts;
+    acc[0].add(0.5 * config_.law.kn * c.delta * c.delta);
+    const Vec3 f = c.fn * c.n + c.ft;  // force on lo from hi
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) acc[1 + 3 * a + b].add(f[a] * c.d[b]);
+  }
+  comm_.sum_inplace(acc);
+  ContactSums s;
+  s.elastic_normal = acc[0].value();
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) s.virial(a, b) = acc[1 + 3 * a + b].value();
+  s.contacts = comm_.sum(contacts);
+  return s;
+}
+
+// Every owned particle (its whole state) and the contacts it takes part in go to its owner
+// under `next`, wherever that is; then an ordinary rebuild (keys, ghosts, pair list).
+void Engine::switch_decomposition(std::unique_ptr<Decomposition> next) {
+  records_.clear();
+  extract_history(list_, store_, records_);
+  store_.drop_ghosts();
+  const size_t P = static_cast<size_t>(comm_.size());
+  std::vector<int> dest(static_cast<size_t>(store_.n_owned));
+  std::vector<std::int64_t> send_bytes(P, 0);
+  const size_t bytes = store_.packed_size(kExchange);
+  for (Index i = 0; i < store_.n_owned; ++i) {
+    dest[static_cast<size_t>(i)] = next->owner(store_.pos[i]);
+    send_bytes[static_cast<size_t>(dest[static_cast<size_t>(i)])] += static_cast<std::int64_t>(bytes);
+  }
+  std::vector<Index> order(dest.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = static_cast<Index>(k);
+  std::stable_sort(order.begin(), order.end(), [&](Index a, Index b) { return dest[a] < dest[b]; });
+  std::vector<char> out;
+  out.reserve(order.size() * bytes);
+  for (Index i : order) store_.pack(i, kExchange, out);
+  // A record goes with each of its particles that this rank owns.
+  std::vector<std::pair<GlobalId, int>> to;
+  for (Index i = 0; i < store_.n_owned; ++i) to.push_back({store_.gid[i], dest[static_cast<size_t>(i)]});
+  std::sort(to.begin(), to.end());
+  auto dest_of = [&](GlobalId id) {
+    const auto it = std::lower_bound(to.begin(), to.end(), std::make_pair(id, -1));
+    return it != to.end() && it->first == id ? it->second : -1;
+  };
+  struct Tagged { HistoryRecord r; int dest; int pad; };
+  std::vector<Tagged> tagged;
+  for (const HistoryRecord& r : records_) {
+    const int da = dest_of(r.a), db = dest_of(r.b);
+    if (da >= 0) tagged.push_back({r, da, 0});
+    if (db >= 0 && db != da) tagged.push_back({r, db, 0});
+  }
+  const std::vector<std::int64_t> recv_bytes = comm_.alltoall_counts(send_bytes);
+  std::int64_t total = 0;
+  for (std::int64_t b : recv_bytes) total += b;
+  std::vector<char> in(static_cast<size_t>(total));
+  comm_.alltoallv_bytes(out.data(), send_bytes, in.data(), recv_bytes);
+  const Index n = static_cast<Index>(static_cast<size_t>(total) / bytes);
+  store_.resize(n);
+  store_.n_owned = n;
+  for (Index i = 0; i < n; ++i) store_.unpack(i, kExchange, in.data() + static_cast<size_t>(i) * bytes);
+  records_.clear();
+  for (const Tagged& t : send_rows(comm_, tagged, [](const Tagged& t) { return t.dest; })) records_.push_back(t.r);
+  records_pending_ = true;
+  halo_.reset();
+  dec_ = std::move(next);
+  halo_ = std::make_unique<Halo>(comm_, *dec_);
+  rebuild(true, true);
+}
+
+std::vector<GlobalId> Engine::owned_ids() const {
+  return std::vector<GlobalId>(store_.gid.begin(), store_.gid.begin() + store_.n_owned);
+}
+
+std::vector<double> Engine::owned_positions() const {
+  std::vector<double> x(3 * static_cast<size_t>(store_.n_owned));
+  for (Index i = 0; i < store_.n_owned; ++i) {
+    const Vec3 p = box_.position(store_.pos[i]);
+    for (int a = 0; a < 3; ++a) x[3 * static_cast<size_t>(i) + a] = p[a];
+  }
+  return x;
+}
+
+std::vector<double> Engine::owned_forces() const {
+  std::vector<double> f(3 * static_cast<size_t>(store_.n_owned));
+  for (Index i = 0; i < store_.n_owned; ++i)
+    for (int a = 0; a < 3; ++a) f[3 * static_cast<size_t>(i) + a] = store_.f[i][a];
+  return f;
+}
+
+void Engine::set_owned_positions(const std::vector<double>& x) {
+  if (x.size() != 3 * static_cast<size_t>(store_.n_owned)) throw Error("internal: set_owned_positions: not n_owned x 3 values");
+  for (Index i = 0; i < store_.n_owned; ++i) {
+    const size_t k = 3 * static_cast<size_t>(i);
+    store_.pos[i] = box_.fixed(Vec3(x[k], x[k + 1], x[k + 2]));
+  }
+}
+
+void Engine::displace_owned(const std::vector<double>& dx) {
+  if (dx.size() != 3 * static_cast<size_t>(store_.n_owned)) throw Error("internal: displace_owned: not n_owned x 3 values");
+  for (Index i = 0; i < store_.n_owned; ++i)
+    for (int a = 0; a < 3; ++a)
+      store_.pos[i].c[a] = fixed_advance(store_.pos[i].c[a], dx[3 * static_cast<size_t>(i) + a], box_.to_fixed(a));
+}
+
+void Engine::refresh() {
+  if (rebuild_due(comm_.max(max_displacement(store_, box_)))) rebuild(true, false);
+}
+
+}  // namespace pardem

@@ -1,0 +1,192 @@
+// Start-up: the derived physics and its checks, the phase plan and the decomposition.
+#include <algorithm>
+#include <cmath>
+
+#include "pardem/core/constants.hpp"
+#include "pardem/core/error.hpp"
+#include "pardem/core/log.hpp"
+#include "pardem/decomposition/factory.hpp"
+#include "pardem/run/plan.hpp"
+
+namespace pardem {
+
+std::unique_ptr<Decomposition> job_decomposition(const io::Job& job, const std::vector<PhasePlan>& plan,
+                                                 const Vec3& box, double rc, int rank, int size) {
+  // Decomposition: the smallest box of the whole job decides.
+  Vec3 Lmin = box;
+  for (const auto& p : plan) Lmin = Lmin.cwiseMin(p.box_min);
+  for (int a = 0; a < 3; ++a) {
+    if (Lmin[a] < 3.0 * rc) {
+      throw JobError(format("%s: the box becomes %.5g long along %c, less than three neighbor "
+                            "cutoffs (3 x (2 r_max + skin) = %.5g): use more particles or a "
+                            "smaller deformation", job.file.c_str(), Lmin[a], "xyz"[a], 3.0 * rc));
+    }
+  }
+  const std::array<int, 3> dims = job.decomposition.grid;
+  if (dims[0] != 0 && dims[0] * dims[1] * dims[2] != size) {
+    throw JobError(format("%s: decomposition.grid %d x %d x %d needs %d ranks, running on %d",
+                          job.locate("decomposition.grid").c_str(), dims[0], dims[1], dims[2],
+                          dims[0] * dims[1] * dims[2], size));
+  } else {
+    for (int a = 0; a < 3; ++a)
+      if (dims[a] > 1 && Lmin[a] / dims[a] < rc)
+        throw JobError(format("%s: %d ranks along %c make regions %.4g wide when the box is "
+                              "smallest, narrower than the ghost layer %.4g",
+                              job.locate("decomposition.grid").c_str(), dims[a], "xyz"[a],
+                              Lmin[a] / dims[a], rc));
+  }
+  DecompositionRequest request;
+  request.kind = DecompositionKind::Cartesian;
+  request.grid = dims;
+  request.smallest_box = Lmin;
+  request.cutoff = rc;
+  return make_decomposition(request, rank, size);
+}
+
+
+// ---------------------------------------------------------------------------------------------
+Derived derive_physics(const io::Job& job, const ParticleTotals& totals, bool force_general_kernel) {
+  const auto& c = job.contact;
+  const contact::LawParams law{c.kn, c.kt, c.gamma_n, c.gamma_t, c.mu};
+  const BackgroundDamping damping{job.damping.translational, job.damping.rotational};
+  const double rho = job.particles.density;
+  auto mass = [&](double r) { return rho * sphere_volume(r); };
+  Derived d;
+  d.r_min = totals.r_min;
+  d.r_max = totals.r_max;
+  d.r_mean = totals.r_mean;
+  d.m_min = mass(d.r_min);
+  d.smallest = contact::normal_timing(law, d.m_min, d.m_min);
+  d.mean = contact::normal_timing(law, mass(d.r_mean), mass(d.r_mean));
+  d.largest = contact::normal_timing(law, mass(d.r_max), mass(d.r_max));
+  d.tangential_smallest = contact::tangential_timing(law, d.m_min, d.m_min);
+  d.kernel = force_general_kernel || job.contact.kernel == "general" ? KernelChoice::general()
+                                                                          : KernelChoice::for_scene(law);
+
+  if (d.smallest.overdamped) {
+    throw JobError(format("%s: the smallest pair (r = %.4g) is overdamped: eta = gamma_n/(2 m_red) "
+                          "= %.4g >= omega0 = %.4g; gamma_n must be below %.4g",
+                          job.locate("contact.gamma_n").c_str(), d.r_min, d.smallest.eta,
+                          d.smallest.omega0, 2.0 * d.smallest.m_red * d.smallest.omega0));
+  }
+  if (law.mu > 0 && d.tangential_smallest.overdamped) {
+    throw JobError(format("%s: the tangential oscillation of the smallest pair is overdamped "
+                          "(eta_t = %.4g >= omega_t = %.4g); gamma_t must be below %.4g",
+                          job.locate("contact.gamma_t").c_str(), d.tangential_smallest.eta,
+                          d.tangential_smallest.omega0,
+                          2.0 * d.tangential_smallest.m_red * d.tangential_smallest.omega0));
+  }
+  d.tc_min = d.smallest.tc;
+  const bool absolute = job.time.dt > 0.0;
+  d.dt = absolute ? job.time.dt : job.time.dt_over_tc * d.tc_min;
+  // Stability bound of explicit Verlet, dt < 2 / omega_max, with omega_max^2 <= 2 z k / m_min for
+  // a particle with z <= 12 contacts (Gershgorin bound on the stiffness matrix): the pair
+  // frequency omega0 of the lightest pair times sqrt(12). Tangential springs couple through
+  // rotation with 3.5 kt. Background damping adds dt < 2 m_min / gamma_bt.
+  const double omega = std::max(d.smallest.omega0, law.mu > 0 ? d.tangential_smallest.omega0 : 0.0);
+  d.dt_bound = 2.0 / (std::sqrt(12.0) * omega);
+  if (damping.translational > 0) d.dt_bound = std::min(d.dt_bound, 2.0 * d.m_min / damping.translational);
+  const std::string key = absolute ? "time.dt" : "time.dt_over_tc";
+  if (!(d.dt <= d.dt_bound) && job.safety.allow_unstable_dt) {
+    log_warn(format("%s: dt = %.4g is above the stability bound %.4g (safety.allow_unstable_dt = true): "
+                    "the run is stopped when the growth is detected", job.locate(key).c_str(), d.dt, d.dt_bound));
+  } else if (!(d.dt <= d.dt_bound)) {
+    throw JobError(format("%s: dt = %.4g (dt/tc_min = %.4g) is above the stability bound %.4g "
+                          "(dt/tc_min = %.4g) for the lightest pair; use a smaller time step",
+                          job.locate(key).c_str(), d.dt, d.dt / d.tc_min, d.dt_bound,
+                          d.dt_bound / d.tc_min));
+  }
+  return d;
+}
+
+EngineConfig engine_config(const io::Job& job, const Derived& d) {
+  EngineConfig c;
+  const auto& k = job.contact;
+  c.law = {k.kn, k.kt, k.gamma_n, k.gamma_t, k.mu};
+  c.damping = {job.damping.translational, job.damping.rotational};
+  c.kernel = d.kernel;
+  c.integrator = job.time.integrator == "half-step" ? Integrator::HalfStep : Integrator::Predictor;
+  c.dt = d.dt;
+  c.skin = job.neighbors.skin;
+  c.r_max = d.r_max;
+  c.max_overlap = job.safety.max_overlap;
+  c.tc_min = d.tc_min;
+  return c;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The boxes and step counts of the phases. A restart plans from the box at which its phase began
+// (not from the current box): the same numbers, so the same path, bit for bit. Phases before it
+// are done and get no steps.
+std::vector<PhasePlan> plan_phases(const io::Job& job, const Derived& derived, const RunProgress& progress,
+                                   double particle_volume, const Vec3& current) {
+  Vec3 L = progress.phase_box;
+  bool have_reference = progress.has_reference;
+  Vec3 reference = progress.strain_reference;
+  const size_t resume_phase = progress.resume_phase;
+  std::vector<PhasePlan> plan;
+  for (size_t k = 0; k < job.phases.size(); ++k) {
+    const io::PhaseSpec& ps = job.phases[k];
+    PhasePlan p;
+    p.spec = ps;
+    if (k < resume_phase) {
+      p.box_begin = p.box_end = p.box_min = current;
+      plan.push_back(p);
+      continue;
+    }
+    p.box_begin = L;
+    switch (ps.kind) {
+      case io::PhaseKind::Gas:
+      case io::PhaseKind::Relax:
+        p.box_end = L;
+        p.steps = static_cast<std::int64_t>(std::ceil(ps.duration / derived.dt - 1e-9));
+        break;
+      case io::PhaseKind::Isotropic: {
+        // The volume fraction scales as 1/V: the current one is known from the initial plan.
+        const double v_now = particle_volume / (L[0] * L[1] * L[2]);
+        p.box_end = L * std::cbrt(v_now / ps.volume_fraction);
+        p.steps = static_cast<std::int64_t>(std::ceil(ps.duration / derived.dt - 1e-9));
+        break;
+      }
+      case io::PhaseKind::Deform: {
+        if (ps.tau_begin == 0.0 && !(k == resume_phase && progress.resuming && progress.resume_step > 0)) {
+          reference = L;
+          have_reference = true;
+        } else if (!have_reference) {
+          throw JobError(format("%s: phase '%s' starts at tau_begin = %g but no earlier deform "
+                                "phase starts the cycle at tau = 0 (the reference box is unknown)",
+                                job.locate("phase." + ps.name + ".tau_begin").c_str(),
+                                ps.name.c_str(), ps.tau_begin));
+        }
+        p.cycle.L0 = reference;
+        p.cycle.period = ps.period;
+        Vec3 wgt(ps.direction[0], ps.direction[1], ps.direction[2]);
+        double amp = ps.strain_amplitude;
+        if (ps.volume_fraction_max > 0) {
+          const double v0 = particle_volume / reference.prod();
+          if (!(ps.volume_fraction_max > v0)) {
+            throw JobError(format("%s: volume_fraction_max = %g must exceed the volume fraction "
+                                  "at tau = 0 (%.4g)",
+                                  job.locate("phase." + ps.name + ".volume_fraction_max").c_str(),
+                                  ps.volume_fraction_max, v0));
+          }
+          amp = amplitude_for_volume_ratio(wgt, v0 / ps.volume_fraction_max);
+        }
+        p.cycle.e = amp * wgt;
+        p.box_begin = p.cycle.lengths(ps.tau_begin);
+        p.box_end = p.cycle.lengths(ps.tau_end);
+        p.steps = static_cast<std::int64_t>(
+            std::ceil((ps.tau_end - ps.tau_begin) * ps.period / derived.dt - 1e-9));
+        break;
+      }
+    }
+    p.box_min = p.box_begin.cwiseMin(p.box_end);
+    if (ps.kind == io::PhaseKind::Deform && ps.tau_begin < 0.5 && ps.tau_end > 0.5)
+      p.box_min = p.box_min.cwiseMin(p.cycle.lengths(0.5));
+    L = p.box_end;
+    plan.push_back(p);
+  }
+  return plan;
+}
+
+}  // namespace pardem
