@@ -16,23 +16,7 @@ void Engine::fill_store(const std::vector<ParticleRow>& rows) {
   const auto mine = send_rows(comm_, rows, [&](const ParticleRow& r) { return dec_->owner(r.pos); });
   store_.resize(static_cast<Index>(mine.size()));
   store_.n_owned = static_cast<Index>(mine.size());
-  for (size_t k = 0; k < mine.size(); ++k) {
-    const ParticleRow& r = mine[k];
-    const Index i = static_cast<Index>(k);
-    store_.gid[i] = r.id;
-    store_.key[i] = r.key;
-    store_.pos[i] = r.pos;
-    store_.pos_ref[i] = r.pos_ref;
-    store_.radius[i] = r.radius;
-    store_.mass[i] = r.mass;
-    store_.inertia[i] = r.inertia;
-    store_.inv_mass[i] = 1.0 / r.mass;
-    store_.inv_inertia[i] = 1.0 / r.inertia;
-    store_.v[i] = store_.vh[i] = store_.vp[i] = Vec3(r.v[0], r.v[1], r.v[2]);
-    store_.w[i] = store_.wh[i] = store_.wp[i] = Vec3(r.w[0], r.w[1], r.w[2]);
-    store_.f[i] = Vec3(r.f[0], r.f[1], r.f[2]);
-    store_.t[i] = Vec3(r.t[0], r.t[1], r.t[2]);
-  }
+  for (size_t k = 0; k < mine.size(); ++k) store_row(store_, static_cast<Index>(k), mine[k]);
 }
 
 // Contacts read with the rows go to the owners of both their particles. Owners are found
@@ -67,22 +51,7 @@ std::vector<HistoryRecord> Engine::records_to_owners(const std::vector<HistoryRe
 
 std::vector<ParticleRow> Engine::owned_rows() const {
   std::vector<ParticleRow> rows(static_cast<size_t>(store_.n_owned));
-  for (Index i = 0; i < store_.n_owned; ++i) {
-    ParticleRow& r = rows[static_cast<size_t>(i)];
-    r.id = store_.gid[i];
-    r.pos = store_.pos[i];
-    r.pos_ref = store_.pos_ref[i];
-    r.key = store_.key[i];
-    r.radius = store_.radius[i];
-    r.mass = store_.mass[i];
-    r.inertia = store_.inertia[i];
-    for (int a = 0; a < 3; ++a) {
-      r.v[a] = store_.v[i][a];
-      r.w[a] = store_.w[i][a];
-      r.f[a] = store_.f[i][a];
-      r.t[a] = store_.t[i][a];
-    }
-  }
+  for (Index i = 0; i < store_.n_owned; ++i) rows[static_cast<size_t>(i)] = row_of_store(store_, i);
   return rows;
 }
 

@@ -25,16 +25,45 @@ double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-// The columns of the particle rows, in the file.
-struct ParticleColumns {
-  std::vector<std::uint32_t> id;
-  std::vector<std::uint64_t> pos, pos_ref, key;
-  std::vector<double> radius, mass, inertia, v, w, f, t;
-  void resize(size_t n) {
-    id.resize(n); key.resize(n); radius.resize(n); mass.resize(n); inertia.resize(n);
-    pos.resize(3 * n); pos_ref.resize(3 * n); v.resize(3 * n); w.resize(3 * n); f.resize(3 * n); t.resize(3 * n);
-  }
-};
+// How a row field is stored: HDF5 element type and size, elements per particle.
+template <class T> struct ColumnType;
+template <> struct ColumnType<std::uint32_t> { static hid_t h5() { return H5T_NATIVE_UINT32; } static constexpr size_t size = 4, width = 1; };
+template <> struct ColumnType<std::uint64_t> { static hid_t h5() { return H5T_NATIVE_UINT64; } static constexpr size_t size = 8, width = 1; };
+template <> struct ColumnType<double> { static hid_t h5() { return H5T_NATIVE_DOUBLE; } static constexpr size_t size = 8, width = 1; };
+template <> struct ColumnType<FixedPos> { static hid_t h5() { return H5T_NATIVE_UINT64; } static constexpr size_t size = 8, width = 3; };
+template <> struct ColumnType<Vec3> { static hid_t h5() { return H5T_NATIVE_DOUBLE; } static constexpr size_t size = 8, width = 3; };
+
+// Bytes of one particle's row in the file (the sum over the field list).
+std::int64_t row_bytes() {
+  std::int64_t n = 0;
+  for_each_row_field([&](const char*, const char*, auto member, auto) {
+    using T = std::remove_reference_t<decltype(ParticleRow{}.*member)>;
+    n += static_cast<std::int64_t>(ColumnType<T>::size * ColumnType<T>::width);
+  });
+  return n;
+}
+constexpr std::int64_t kContactBytes = 2 * 4 + 3 * 8 + 1;  // pair, spring, state
+
+// One column (a field of every row) to and from its dataset in /particles, rows [begin, begin + count).
+template <class T>
+void write_column(const Comm& comm, hid_t group, const char* name, const char* what, std::int64_t N,
+                  std::int64_t begin, const std::vector<ParticleRow>& rows, T ParticleRow::*member) {
+  using C = ColumnType<T>;
+  static_assert(sizeof(T) == C::size * C::width, "a row field is not a packed array of its elements");
+  std::vector<char> column(rows.size() * sizeof(T));
+  for (size_t k = 0; k < rows.size(); ++k) std::memcpy(column.data() + k * sizeof(T), &(rows[k].*member), sizeof(T));
+  h5::write_rows(comm, group, name, C::h5(), C::size, N, static_cast<int>(C::width), begin,
+                 static_cast<std::int64_t>(rows.size()), column.data(), what);
+}
+template <class T>
+void read_column(const Comm& comm, hid_t group, const char* name, std::int64_t N, std::int64_t begin,
+                 std::vector<ParticleRow>& rows, T ParticleRow::*member) {
+  using C = ColumnType<T>;
+  std::vector<char> column(rows.size() * sizeof(T));
+  h5::read_rows(comm, group, name, C::h5(), C::size, N, static_cast<int>(C::width), begin,
+                static_cast<std::int64_t>(rows.size()), column.data());
+  for (size_t k = 0; k < rows.size(); ++k) std::memcpy(static_cast<void*>(&(rows[k].*member)), column.data() + k * sizeof(T), sizeof(T));
+}
 
 void write_state(hid_t g, const RunState& s) {
   h5::write_attribute(g, "step", s.step);
@@ -81,6 +110,55 @@ void read_state(hid_t g, RunState& s) {
   if (s.particles <= 0 || s.contacts < 0) throw std::runtime_error("the particle or contact count is invalid");
 }
 
+// Fault-injection hook for tests, PARDEM_TEST_CHECKPOINT_PAUSE=SECONDS[@N]: hold the complete
+// temporary file before the rename (at the N-th checkpoint of this process, or at every one),
+// so that a test can kill the run at the most delicate moment.
+void pause_before_rename(const std::string& path, const std::string& tmp, int me) {
+  static int written = 0;
+  ++written;
+  if (const char* pause = std::getenv("PARDEM_TEST_CHECKPOINT_PAUSE")) {
+    const char* at = std::strchr(pause, '@');
+    if (!at || std::atoi(at + 1) == written) {
+      if (me == 0) {
+        std::fprintf(stderr, "checkpoint %s written to %s, pausing %g s before the rename\n", path.c_str(),
+                     tmp.c_str(), std::atof(pause));
+        std::fflush(stderr);
+      }
+      struct timespec ts{static_cast<time_t>(std::atof(pause)), 0};
+      nanosleep(&ts, nullptr);
+    }
+  }
+}
+
+// The contact columns of this rank's block: contacts go to the rank of the block of their lower
+// id; sorted there, they are in global order.
+struct ContactColumns {
+  std::vector<std::uint32_t> pair;
+  std::vector<double> spring;
+  std::vector<std::uint8_t> state;
+  std::int64_t offset = 0, count = 0, total = 0;
+};
+ContactColumns contact_columns(const Comm& comm, std::vector<HistoryRecord> records, std::int64_t N) {
+  const int P = comm.size();
+  std::vector<HistoryRecord> rec = send_rows(comm, records, [&](const HistoryRecord& r) { return block_of(r.a, N, P); });
+  std::vector<HistoryRecord>().swap(records);
+  std::sort(rec.begin(), rec.end(), history_less);
+  ContactColumns c;
+  c.total = comm.sum(static_cast<std::int64_t>(rec.size()));
+  c.offset = comm.exscan(static_cast<std::int64_t>(rec.size()));
+  c.count = static_cast<std::int64_t>(rec.size());
+  c.pair.resize(2 * rec.size());
+  c.spring.resize(3 * rec.size());
+  c.state.resize(rec.size());
+  for (size_t k = 0; k < rec.size(); ++k) {
+    c.pair[2 * k] = rec[k].a;
+    c.pair[2 * k + 1] = rec[k].b;
+    for (int a = 0; a < 3; ++a) c.spring[3 * k + a] = rec[k].xi[a];
+    c.state[k] = rec[k].state;
+  }
+  return c;
+}
+
 }  // namespace
 
 bool is_hdf5_file(const std::string& path) {
@@ -107,44 +185,9 @@ CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunStat
     throw Error(std::string("internal: checkpoint: ") + e.what());
   }
   std::vector<ParticleRow>().swap(rows);
-  const std::int64_t begin = block_begin(N, P, me), count = static_cast<std::int64_t>(block.size());
-  ParticleColumns c;
-  c.resize(static_cast<size_t>(count));
-  for (size_t k = 0; k < block.size(); ++k) {
-    const ParticleRow& r = block[k];
-    c.id[k] = r.id;
-    c.key[k] = r.key;
-    c.radius[k] = r.radius;
-    c.mass[k] = r.mass;
-    c.inertia[k] = r.inertia;
-    for (int a = 0; a < 3; ++a) {
-      c.pos[3 * k + a] = r.pos.c[a];
-      c.pos_ref[3 * k + a] = r.pos_ref.c[a];
-      c.v[3 * k + a] = r.v[a];
-      c.w[3 * k + a] = r.w[a];
-      c.f[3 * k + a] = r.f[a];
-      c.t[3 * k + a] = r.t[a];
-    }
-  }
-  std::vector<ParticleRow>().swap(block);
-  // Contacts to the rank of the block of their lower id; sorted there, they are in global order.
-  std::vector<HistoryRecord> rec = send_rows(comm, records, [&](const HistoryRecord& r) { return block_of(r.a, N, P); });
-  std::vector<HistoryRecord>().swap(records);
-  std::sort(rec.begin(), rec.end(), history_less);
-  const std::int64_t M = comm.sum(static_cast<std::int64_t>(rec.size()));
-  const std::int64_t roff = comm.exscan(static_cast<std::int64_t>(rec.size()));
-  std::vector<std::uint32_t> pair(2 * rec.size());
-  std::vector<double> spring(3 * rec.size());
-  std::vector<std::uint8_t> cstate(rec.size());
-  for (size_t k = 0; k < rec.size(); ++k) {
-    pair[2 * k] = rec[k].a;
-    pair[2 * k + 1] = rec[k].b;
-    for (int a = 0; a < 3; ++a) spring[3 * k + a] = rec[k].xi[a];
-    cstate[k] = rec[k].state;
-  }
-  const std::int64_t rec_count = static_cast<std::int64_t>(rec.size());
-  std::vector<HistoryRecord>().swap(rec);
-
+  const std::int64_t begin = block_begin(N, P, me);
+  const ContactColumns cc = contact_columns(comm, std::move(records), N);
+  const std::int64_t M = cc.total;
   state.particles = N;
   state.contacts = M;
   const std::string tmp = path + ".tmp";
@@ -161,59 +204,32 @@ CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunStat
       Handle g = h5::create_group(file.get(), "state");
       write_state(g.get(), state);
     }
-    Handle gp = h5::create_group(file.get(), "particles");
-    const hid_t d = H5T_NATIVE_DOUBLE, u64 = H5T_NATIVE_UINT64;
-    auto rows3 = [&](const char* name, hid_t type, size_t sz, const void* p, const char* what) {
-      h5::write_rows(comm, gp.get(), name, type, sz, N, 3, begin, count, p, what);
-    };
-    auto rows1 = [&](const char* name, hid_t type, size_t sz, const void* p, const char* what) {
-      h5::write_rows(comm, gp.get(), name, type, sz, N, 1, begin, count, p, what);
-    };
-    rows1("id", H5T_NATIVE_UINT32, 4, c.id.data(), "particle id (row = id)");
-    rows3("position", u64, 8, c.pos.data(), "position as fixed-point fraction of the box: x = L * u / 2^64");
-    rows3("position_ref", u64, 8, c.pos_ref.data(), "position at the last neighbor-list rebuild (fixed point)");
-    rows1("key", u64, 8, c.key.data(), "summation-order key of the last rebuild");
-    rows1("radius", d, 8, c.radius.data(), "radius");
-    rows1("mass", d, 8, c.mass.data(), "mass");
-    rows1("inertia", d, 8, c.inertia.data(), "moment of inertia");
-    rows3("velocity", d, 8, c.v.data(), "velocity (peculiar, full step)");
-    rows3("angular_velocity", d, 8, c.w.data(), "angular velocity (full step)");
-    rows3("force", d, 8, c.f.data(), "force of the last evaluation (starts the next step)");
-    rows3("torque", d, 8, c.t.data(), "torque of the last evaluation");
+    {
+      Handle gp = h5::create_group(file.get(), "particles");
+      for_each_row_field([&](const char* name, const char* what, auto member, auto) {
+        write_column(comm, gp.get(), name, what, N, begin, block, member);
+      });
+      std::vector<ParticleRow>().swap(block);  // (freed before the contacts are written)
+    }
+    const hid_t d = H5T_NATIVE_DOUBLE;
     Handle gc = h5::create_group(file.get(), "contacts");
-    h5::write_rows(comm, gc.get(), "pair", H5T_NATIVE_UINT32, 4, M, 2, roff, rec_count,
-                   pair.data(), "particle ids a < b of each touching contact");
-    h5::write_rows(comm, gc.get(), "spring", d, 8, M, 3, roff, rec_count, spring.data(),
+    h5::write_rows(comm, gc.get(), "pair", H5T_NATIVE_UINT32, 4, M, 2, cc.offset, cc.count,
+                   cc.pair.data(), "particle ids a < b of each touching contact");
+    h5::write_rows(comm, gc.get(), "spring", d, 8, M, 3, cc.offset, cc.count, cc.spring.data(),
                    "tangential spring xi, oriented from a to b");
-    h5::write_rows(comm, gc.get(), "state", H5T_NATIVE_UINT8, 1, M, 1, roff, rec_count,
-                   cstate.data(), "contact state bits: 1 touching, 2 sliding");
+    h5::write_rows(comm, gc.get(), "state", H5T_NATIVE_UINT8, 1, M, 1, cc.offset, cc.count,
+                   cc.state.data(), "contact state bits: 1 touching, 2 sliding");
   } catch (const std::runtime_error& e) {
     throw Error("checkpoint " + path + ": " + e.what());
   }
   comm.barrier();  // every rank has closed the file
-  // Fault-injection hook for tests, PARDEM_TEST_CHECKPOINT_PAUSE=SECONDS[@N]: hold the complete
-  // temporary file before the rename (at the N-th checkpoint of this process, or at every one),
-  // so that a test can kill the run at the most delicate moment.
-  static int written = 0;
-  ++written;
-  if (const char* pause = std::getenv("PARDEM_TEST_CHECKPOINT_PAUSE")) {
-    const char* at = std::strchr(pause, '@');
-    if (!at || std::atoi(at + 1) == written) {
-      if (me == 0) {
-        std::fprintf(stderr, "checkpoint %s written to %s, pausing %g s before the rename\n", path.c_str(),
-                     tmp.c_str(), std::atof(pause));
-        std::fflush(stderr);
-      }
-      struct timespec ts{static_cast<time_t>(std::atof(pause)), 0};
-      nanosleep(&ts, nullptr);
-    }
-  }
+  pause_before_rename(path, tmp, me);
   if (me == 0 && std::rename(tmp.c_str(), path.c_str()) != 0)
     throw Error("checkpoint: cannot rename " + tmp + " to " + path);
   comm.barrier();
   CheckpointIO io;
   io.seconds = now() - t0;
-  io.bytes = N * static_cast<std::int64_t>(4 + 7 * 8 + 3 * 8 * 4 + 8 * 3) + M * (8 + 24 + 1);
+  io.bytes = N * row_bytes() + M * kContactBytes;
   return io;
 }
 
@@ -251,46 +267,16 @@ CheckpointIO read_checkpoint(const Comm& comm, const std::string& path, RunState
       if (H5Lexists(file.get(), g, H5P_DEFAULT) <= 0) throw std::runtime_error(std::string("group '") + g + "' is missing");
     Handle gp(H5Gopen2(file.get(), "particles", H5P_DEFAULT), H5Gclose);
     const std::int64_t begin = block_begin(N, P, me), count = block_begin(N, P, me + 1) - begin;
-    ParticleColumns c;
-    c.resize(static_cast<size_t>(count));
-    const hid_t d = H5T_NATIVE_DOUBLE, u64 = H5T_NATIVE_UINT64;
-    auto rows3 = [&](const char* name, hid_t type, size_t sz, void* p) {
-      h5::read_rows(comm, gp.get(), name, type, sz, N, 3, begin, count, p);
-    };
-    auto rows1 = [&](const char* name, hid_t type, size_t sz, void* p) {
-      h5::read_rows(comm, gp.get(), name, type, sz, N, 1, begin, count, p);
-    };
-    rows1("id", H5T_NATIVE_UINT32, 4, c.id.data());
-    rows3("position", u64, 8, c.pos.data());
-    rows3("position_ref", u64, 8, c.pos_ref.data());
-    rows1("key", u64, 8, c.key.data());
-    rows1("radius", d, 8, c.radius.data());
-    rows1("mass", d, 8, c.mass.data());
-    rows1("inertia", d, 8, c.inertia.data());
-    rows3("velocity", d, 8, c.v.data());
-    rows3("angular_velocity", d, 8, c.w.data());
-    rows3("force", d, 8, c.f.data());
-    rows3("torque", d, 8, c.t.data());
+    rows.assign(static_cast<size_t>(count), ParticleRow{});
+    for_each_row_field([&](const char* name, const char*, auto member, auto) {
+      read_column(comm, gp.get(), name, N, begin, rows, member);
+    });
     bool ids_ok = true;
-    rows.resize(static_cast<size_t>(count));
     for (std::int64_t q = 0; q < count; ++q) {
-      const size_t k = static_cast<size_t>(q);
-      ParticleRow& r = rows[k];
-      r.id = c.id[k];
-      ids_ok &= r.id == static_cast<std::uint64_t>(begin + q) && c.radius[k] > 0 && c.mass[k] > 0;
-      r.key = c.key[k];
-      r.radius = c.radius[k];
-      r.mass = c.mass[k];
-      r.inertia = c.inertia[k];
-      for (int a = 0; a < 3; ++a) {
-        r.pos.c[a] = c.pos[3 * k + a];
-        r.pos_ref.c[a] = c.pos_ref[3 * k + a];
-        r.v[a] = c.v[3 * k + a];
-        r.w[a] = c.w[3 * k + a];
-        r.f[a] = c.f[3 * k + a];
-        r.t[a] = c.t[3 * k + a];
-      }
+      const ParticleRow& r = rows[static_cast<size_t>(q)];
+      ids_ok &= r.id == static_cast<std::uint64_t>(begin + q) && r.radius > 0 && r.mass > 0;
     }
+    const hid_t d = H5T_NATIVE_DOUBLE;
     if (comm.any(!ids_ok)) throw std::runtime_error("particle rows are not the ids 0..N-1 with positive radius and mass");
     Handle gc(H5Gopen2(file.get(), "contacts", H5P_DEFAULT), H5Gclose);
     const std::int64_t rbegin = block_begin(M, P, me), rcount = block_begin(M, P, me + 1) - rbegin;
@@ -316,7 +302,7 @@ CheckpointIO read_checkpoint(const Comm& comm, const std::string& path, RunState
   }
   CheckpointIO io;
   io.seconds = now() - t0;
-  io.bytes = state.particles * static_cast<std::int64_t>(4 + 7 * 8 + 3 * 8 * 4 + 8 * 3) + state.contacts * (8 + 24 + 1);
+  io.bytes = state.particles * row_bytes() + state.contacts * kContactBytes;
   return io;
 }
 

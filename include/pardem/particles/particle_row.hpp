@@ -1,10 +1,15 @@
 #pragma once
 // One particle's complete state as a plain row: the unit in which starting states, checkpoints
-// and redistributions move particles between ranks (trivially copyable: sent as bytes).
+// and redistributions move particles between ranks (sent as bytes).
+//
+// The row's fields are listed once, in for_each_row_field(): name (the checkpoint dataset),
+// description, the row member and the ParticleStore field it is copied from and to. Checkpoint
+// reading and writing and the engine's rows in and out iterate that list.
 #include <cstdint>
 
 #include "pardem/core/fixed_point.hpp"
 #include "pardem/core/types.hpp"
+#include "pardem/particles/particle_store.hpp"
 
 namespace pardem {
 
@@ -14,7 +19,44 @@ struct ParticleRow {
   FixedPos pos{}, pos_ref{};  // fixed-point fractions of the box; pos_ref: at the last rebuild
   std::uint64_t key = 0;      // summation-order key of the last rebuild (0: compute one)
   double radius = 0, mass = 0, inertia = 0;
-  double v[3] = {0, 0, 0}, w[3] = {0, 0, 0}, f[3] = {0, 0, 0}, t[3] = {0, 0, 0};
+  Vec3 v = Vec3::Zero(), w = Vec3::Zero(), f = Vec3::Zero(), t = Vec3::Zero();
 };
+
+// fn(name, description, row member, store field) for every field of a row, in checkpoint order.
+template <class Fn>
+void for_each_row_field(Fn&& fn) {
+  fn("id", "particle id (row = id)", &ParticleRow::id, &ParticleStore::gid);
+  fn("position", "position as fixed-point fraction of the box: x = L * u / 2^64", &ParticleRow::pos,
+     &ParticleStore::pos);
+  fn("position_ref", "position at the last neighbor-list rebuild (fixed point)", &ParticleRow::pos_ref,
+     &ParticleStore::pos_ref);
+  fn("key", "summation-order key of the last rebuild", &ParticleRow::key, &ParticleStore::key);
+  fn("radius", "radius", &ParticleRow::radius, &ParticleStore::radius);
+  fn("mass", "mass", &ParticleRow::mass, &ParticleStore::mass);
+  fn("inertia", "moment of inertia", &ParticleRow::inertia, &ParticleStore::inertia);
+  fn("velocity", "velocity (peculiar, full step)", &ParticleRow::v, &ParticleStore::v);
+  fn("angular_velocity", "angular velocity (full step)", &ParticleRow::w, &ParticleStore::w);
+  fn("force", "force of the last evaluation (starts the next step)", &ParticleRow::f, &ParticleStore::f);
+  fn("torque", "torque of the last evaluation", &ParticleRow::t, &ParticleStore::t);
+}
+
+// Store particle i as a row, and a row into store slot i (with the fields derived from it:
+// inverse mass and inertia, half-step and predicted velocities equal to the full-step ones).
+inline ParticleRow row_of_store(const ParticleStore& s, Index i) {
+  ParticleRow r;
+  for_each_row_field([&](const char*, const char*, auto row_member, auto store_field) {
+    r.*row_member = (s.*store_field)[static_cast<size_t>(i)];
+  });
+  return r;
+}
+inline void store_row(ParticleStore& s, Index i, const ParticleRow& r) {
+  for_each_row_field([&](const char*, const char*, auto row_member, auto store_field) {
+    (s.*store_field)[static_cast<size_t>(i)] = r.*row_member;
+  });
+  s.inv_mass[i] = 1.0 / r.mass;
+  s.inv_inertia[i] = 1.0 / r.inertia;
+  s.vh[i] = s.vp[i] = r.v;
+  s.wh[i] = s.wp[i] = r.w;
+}
 
 }  // namespace pardem
