@@ -2,12 +2,11 @@
 
 #include <cmath>
 
+#include "pardem/core/constants.hpp"
+
 namespace pardem {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-
-double sphere_volume(double a) { return 4.0 / 3.0 * kPi * a * a * a; }
 
 // Channels of the first reduction, by name.
 enum Ch {

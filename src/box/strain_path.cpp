@@ -3,11 +3,9 @@
 #include <cmath>
 #include <stdexcept>
 
-namespace pardem {
+#include "pardem/core/constants.hpp"
 
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-}
+namespace pardem {
 
 Vec3 half_cosine_lengths(const Vec3& L0, const Vec3& L1, double t, double D) {
   const double s = (1.0 + std::cos(kPi * std::min(std::max(t / D, 0.0), 1.0))) / 2.0;

@@ -1,11 +1,11 @@
 #include <cmath>
 
 #include "pardem/contact/linear_spring_dashpot.hpp"
+#include "pardem/core/constants.hpp"
 
 namespace pardem::contact {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 PairTiming oscillator(double k, double gamma, double m_eff) {
   PairTiming t;

@@ -34,7 +34,7 @@ void kick_drift(ParticleStore& s, const Box& box, const Box& box_next, double dt
       const double dx = dt * half;
       d2 = d2 + dx * dx;
       pos[q] = fixed_advance(pos[q], dx, scale[a]);
-      const double e = static_cast<double>(fixed_delta(pos[q], ref[q])) * len[a];
+      const double e = fixed_separation(pos[q], ref[q], len[a]);
       e2 = e2 + e * e;
     }
     max2 = std::max(max2, d2);

@@ -10,6 +10,7 @@
 #include "pardem/core/constants.hpp"
 #include "pardem/core/error.hpp"
 #include "pardem/core/log.hpp"
+#include "pardem/box/box.hpp"
 #include "pardem/core/random.hpp"
 #include "pardem/io/checkpoint.hpp"
 #include "pardem/io/particle_file.hpp"
@@ -48,8 +49,7 @@ void place_randomly(std::vector<io::ParticleRecord>& p, const Vec3& L, Random& r
           for (int dx = -1; dx <= 1 && ok; ++dx) {
             const int q[3] = {(c[0] + dx + nc[0]) % nc[0], (c[1] + dy + nc[1]) % nc[1], (c[2] + dz + nc[2]) % nc[2]};
             for (int j : cells[q[0] + nc[0] * (q[1] + nc[1] * q[2])]) {
-              Vec3 d = x - p[j].x;
-              for (int a = 0; a < 3; ++a) d[a] -= L[a] * std::round(d[a] / L[a]);
+              const Vec3 d = minimum_image(x - p[j].x, L);
               const double R = p[idx].radius + p[j].radius;
               if (d.squaredNorm() < R * R) { ok = false; break; }
             }
@@ -74,10 +74,8 @@ ParticleRow row_of(const io::ParticleRecord& r, const Box& box, double density) 
   row.radius = r.radius;
   row.mass = density * sphere_volume(r.radius);
   row.inertia = 0.4 * row.mass * r.radius * r.radius;
-  for (int a = 0; a < 3; ++a) {
-    row.v[a] = r.v[a];
-    row.w[a] = r.w[a];
-  }
+  row.v = r.v;
+  row.w = r.w;
   return row;
 }
 

@@ -35,6 +35,12 @@ inline std::int64_t fixed_delta(std::uint64_t a, std::uint64_t b) {
   return static_cast<std::int64_t>(a - b);
 }
 
+// The minimum image, once: the signed difference a - b of one coordinate as a length
+// (to_length = L / 2^64). Every distance in the engine is this.
+inline double fixed_separation(std::uint64_t a, std::uint64_t b, double to_length) {
+  return static_cast<double>(fixed_delta(a, b)) * to_length;
+}
+
 // Advance a coordinate by a physical displacement dx in a box of length L (scale = 2^64 / L).
 // |dx| must be below L/2; the rounding is deterministic.
 inline std::uint64_t fixed_advance(std::uint64_t u, double dx, double scale_to_fixed) {
