@@ -30,6 +30,72 @@ double deviatoric_sign(const Mat3& m) {
   return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0);
 }
 
+namespace {
+
+// The quantities from the reduced sums (acc: channels; cnt: particles, contacts, rattlers,
+// contacts of non-rattlers, non-rattlers).
+GlobalQuantities from_sums(const std::vector<ExactAccumulator>& acc, const std::vector<std::int64_t>& cnt,
+                           const AnalysisContext& ctx) {
+  GlobalQuantities g;
+  const Box& box = *ctx.box;
+  g.volume = box.volume();
+  g.particles = cnt[0];
+  g.contacts = cnt[1];
+  g.rattlers = cnt[2];
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) {
+      g.stress_kinetic(a, b) = acc[kStressKin + 3 * a + b].value() / g.volume;
+      g.stress(a, b) = acc[kStress + 3 * a + b].value() / g.volume + g.stress_kinetic(a, b);
+      g.fabric(a, b) = acc[kFabric + 3 * a + b].value() / g.volume;
+    }
+  g.volume_fraction = acc[kVolumeP].value() / g.volume;
+  g.pressure = g.stress.trace() / 3.0;
+  g.stress_dev = deviatoric_magnitude(g.stress);
+  g.s_dev = g.pressure > 0 ? g.stress_dev / g.pressure : 0.0;
+  g.s_dev_signed = g.s_dev * deviatoric_sign(g.stress);
+  g.f_dev = deviatoric_magnitude(g.fabric);
+  g.f_dev_signed = g.f_dev * deviatoric_sign(g.fabric);
+  g.coordination = g.particles > 0 ? 2.0 * g.contacts / g.particles : 0.0;
+  g.coordination_nonrattler = cnt[4] > 0 ? static_cast<double>(cnt[3]) / cnt[4] : 0.0;
+  g.e_kin = acc[kEkin].value();
+  g.e_kin_rot = acc[kEkinRot].value();
+  g.e_el_normal = acc[kEelN].value();
+  g.e_el_tangential = acc[kEelT].value();
+  g.mean_fn = g.contacts > 0 ? acc[kSumFn].value() / g.contacts : 0.0;
+  g.mean_unbalanced = (g.particles > 0 && g.mean_fn > 0)
+                          ? acc[kUnbalanced].value() / g.particles / g.mean_fn : 0.0;
+  g.mean_radius = g.particles > 0 ? acc[kRadius].value() / g.particles : 0.0;
+  g.mean_density = acc[kMass].value() / acc[kVolumeP].value();
+  const double rate = ctx.strain_rate.cwiseAbs().maxCoeff();
+  g.inertial_number = g.pressure > 0 ? rate * 2.0 * g.mean_radius * std::sqrt(g.mean_density / g.pressure)
+                                     : (rate > 0 ? INFINITY : 0.0);
+
+  return g;
+}
+
+// Fractions of weak/strong and sliding/sticking contacts: they need the global mean normal
+// force, so a second (integer) reduction.
+void add_contact_classes(const Comm& comm, const ParticleStore& s, const std::vector<ContactSample>& samples,
+                         const AnalysisContext& ctx, GlobalQuantities& g) {
+  std::vector<std::int64_t> cls(4, 0);  // wsl, ssl, wst, sst
+  for (const ContactSample& c : samples) {
+    if (!s.owned(c.lo)) continue;
+    const bool strong = !(c.fn < g.mean_fn);
+    const bool sliding = !ctx.friction || c.sliding;
+    ++cls[(sliding ? 0 : 2) + (strong ? 1 : 0)];
+  }
+  comm.sum_inplace(cls);
+  if (g.contacts > 0) {
+    const double nc = static_cast<double>(g.contacts);
+    g.frac_wsl = cls[0] / nc;
+    g.frac_ssl = cls[1] / nc;
+    g.frac_wst = cls[2] / nc;
+    g.frac_sst = cls[3] / nc;
+  }
+}
+
+}  // namespace
+
 GlobalQuantities compute_global(const Comm& comm, const ParticleStore& s,
                                 const std::vector<ContactSample>& samples,
                                 const AnalysisContext& ctx) {
@@ -74,56 +140,8 @@ GlobalQuantities compute_global(const Comm& comm, const ParticleStore& s,
   cnt.insert(cnt.end(), zc.begin(), zc.end());
   comm.sum_inplace(cnt);
 
-  GlobalQuantities g;
-  const Box& box = *ctx.box;
-  g.volume = box.volume();
-  g.particles = cnt[0];
-  g.contacts = cnt[1];
-  g.rattlers = cnt[2];
-  for (int a = 0; a < 3; ++a)
-    for (int b = 0; b < 3; ++b) {
-      g.stress_kinetic(a, b) = acc[kStressKin + 3 * a + b].value() / g.volume;
-      g.stress(a, b) = acc[kStress + 3 * a + b].value() / g.volume + g.stress_kinetic(a, b);
-      g.fabric(a, b) = acc[kFabric + 3 * a + b].value() / g.volume;
-    }
-  g.volume_fraction = acc[kVolumeP].value() / g.volume;
-  g.pressure = g.stress.trace() / 3.0;
-  g.stress_dev = deviatoric_magnitude(g.stress);
-  g.s_dev = g.pressure > 0 ? g.stress_dev / g.pressure : 0.0;
-  g.s_dev_signed = g.s_dev * deviatoric_sign(g.stress);
-  g.f_dev = deviatoric_magnitude(g.fabric);
-  g.f_dev_signed = g.f_dev * deviatoric_sign(g.fabric);
-  g.coordination = g.particles > 0 ? 2.0 * g.contacts / g.particles : 0.0;
-  g.coordination_nonrattler = cnt[4] > 0 ? static_cast<double>(cnt[3]) / cnt[4] : 0.0;
-  g.e_kin = acc[kEkin].value();
-  g.e_kin_rot = acc[kEkinRot].value();
-  g.e_el_normal = acc[kEelN].value();
-  g.e_el_tangential = acc[kEelT].value();
-  g.mean_fn = g.contacts > 0 ? acc[kSumFn].value() / g.contacts : 0.0;
-  g.mean_unbalanced = (g.particles > 0 && g.mean_fn > 0)
-                          ? acc[kUnbalanced].value() / g.particles / g.mean_fn : 0.0;
-  g.mean_radius = g.particles > 0 ? acc[kRadius].value() / g.particles : 0.0;
-  g.mean_density = acc[kMass].value() / acc[kVolumeP].value();
-  const double rate = ctx.strain_rate.cwiseAbs().maxCoeff();
-  g.inertial_number = g.pressure > 0 ? rate * 2.0 * g.mean_radius * std::sqrt(g.mean_density / g.pressure)
-                                     : (rate > 0 ? INFINITY : 0.0);
-
-  // Contact classes need the global mean normal force: a second (integer) reduction.
-  std::vector<std::int64_t> cls(4, 0);  // wsl, ssl, wst, sst
-  for (const ContactSample& c : samples) {
-    if (!s.owned(c.lo)) continue;
-    const bool strong = !(c.fn < g.mean_fn);
-    const bool sliding = !ctx.friction || c.sliding;
-    ++cls[(sliding ? 0 : 2) + (strong ? 1 : 0)];
-  }
-  comm.sum_inplace(cls);
-  if (g.contacts > 0) {
-    const double nc = static_cast<double>(g.contacts);
-    g.frac_wsl = cls[0] / nc;
-    g.frac_ssl = cls[1] / nc;
-    g.frac_wst = cls[2] / nc;
-    g.frac_sst = cls[3] / nc;
-  }
+  GlobalQuantities g = from_sums(acc, cnt, ctx);
+  add_contact_classes(comm, s, samples, ctx, g);
   return g;
 }
 
