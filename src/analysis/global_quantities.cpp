@@ -10,10 +10,18 @@ namespace {
 
 // Channels of the first reduction, by name.
 enum Ch {
-  kStress = 0,             // 9
-  kStressKin = 9,          // 9
-  kFabric = 18,            // 9
-  kSumFn = 27, kEkin, kEkinRot, kEelN, kEelT, kUnbalanced, kVolumeP, kMass, kRadius,
+  kStress = 0,     // 9
+  kStressKin = 9,  // 9
+  kFabric = 18,    // 9
+  kSumFn = 27,
+  kEkin,
+  kEkinRot,
+  kEelN,
+  kEelT,
+  kUnbalanced,
+  kVolumeP,
+  kMass,
+  kRadius,
   kChannels
 };
 }  // namespace
@@ -62,8 +70,7 @@ GlobalQuantities from_sums(const std::vector<ExactAccumulator>& acc, const std::
   g.e_el_normal = acc[kEelN].value();
   g.e_el_tangential = acc[kEelT].value();
   g.mean_fn = g.contacts > 0 ? acc[kSumFn].value() / g.contacts : 0.0;
-  g.mean_unbalanced = (g.particles > 0 && g.mean_fn > 0)
-                          ? acc[kUnbalanced].value() / g.particles / g.mean_fn : 0.0;
+  g.mean_unbalanced = (g.particles > 0 && g.mean_fn > 0) ? acc[kUnbalanced].value() / g.particles / g.mean_fn : 0.0;
   g.mean_radius = g.particles > 0 ? acc[kRadius].value() / g.particles : 0.0;
   g.mean_density = acc[kMass].value() / acc[kVolumeP].value();
   const double rate = ctx.strain_rate.cwiseAbs().maxCoeff();
@@ -96,8 +103,7 @@ void add_contact_classes(const Comm& comm, const ParticleStore& s, const std::ve
 
 }  // namespace
 
-GlobalQuantities compute_global(const Comm& comm, const ParticleStore& s,
-                                const std::vector<ContactSample>& samples,
+GlobalQuantities compute_global(const Comm& comm, const ParticleStore& s, const std::vector<ContactSample>& samples,
                                 const AnalysisContext& ctx) {
   std::vector<ExactAccumulator> acc(kChannels);
   std::vector<std::int64_t> cnt(3, 0);  // particles, contacts, rattlers
@@ -119,7 +125,7 @@ GlobalQuantities compute_global(const Comm& comm, const ParticleStore& s,
     if (ctx.friction) acc[kEelT].add(0.5 * ctx.law.kt * c.xi.squaredNorm());
   }
   const int zmin = ctx.friction ? 2 : 4;  // rattlers: fewer contacts than this (physics.md 5)
-  std::vector<std::int64_t> zc(2, 0);      // contacts of non-rattlers, non-rattlers
+  std::vector<std::int64_t> zc(2, 0);     // contacts of non-rattlers, non-rattlers
   for (Index i = 0; i < s.n_owned; ++i) {
     ++cnt[0];
     const Vec3& v = s.v[i];
@@ -133,8 +139,12 @@ GlobalQuantities compute_global(const Comm& comm, const ParticleStore& s,
     acc[kVolumeP].add(sphere_volume(s.radius[i]));
     acc[kMass].add(s.mass[i]);
     acc[kRadius].add(s.radius[i]);
-    if (z[i] < zmin) ++cnt[2];
-    else { zc[0] += z[i]; ++zc[1]; }
+    if (z[i] < zmin)
+      ++cnt[2];
+    else {
+      zc[0] += z[i];
+      ++zc[1];
+    }
   }
   comm.sum_inplace(acc);
   cnt.insert(cnt.end(), zc.begin(), zc.end());
@@ -145,8 +155,7 @@ GlobalQuantities compute_global(const Comm& comm, const ParticleStore& s,
   return g;
 }
 
-PolarDistribution compute_polar(const Comm& comm, const ParticleStore& s,
-                                const std::vector<ContactSample>& samples,
+PolarDistribution compute_polar(const Comm& comm, const ParticleStore& s, const std::vector<ContactSample>& samples,
                                 const AnalysisContext& ctx) {
   constexpr int B = PolarDistribution::kBins;
   PolarDistribution pd;

@@ -7,8 +7,7 @@
 
 namespace pardem {
 
-CartesianDecomposition::CartesianDecomposition(int rank, const std::array<int, 3>& dims)
-    : dims_(dims), rank_(rank) {
+CartesianDecomposition::CartesianDecomposition(int rank, const std::array<int, 3>& dims) : dims_(dims), rank_(rank) {
   // Rank order: x fastest.
   coord_ = {rank % dims_[0], (rank / dims_[0]) % dims_[1], rank / (dims_[0] * dims_[1])};
   for (int dz = -1; dz <= 1; ++dz)
@@ -28,8 +27,7 @@ int CartesianDecomposition::rank_of(const std::array<int, 3>& c) const {
 }
 
 int CartesianDecomposition::owner(const FixedPos& p) const {
-  return rank_of({static_cast<int>(fixed_slab(p.c[0], dims_[0])),
-                  static_cast<int>(fixed_slab(p.c[1], dims_[1])),
+  return rank_of({static_cast<int>(fixed_slab(p.c[0], dims_[0])), static_cast<int>(fixed_slab(p.c[1], dims_[1])),
                   static_cast<int>(fixed_slab(p.c[2], dims_[2]))});
 }
 
@@ -69,10 +67,11 @@ void CartesianDecomposition::extent(int axis, double& begin, double& width) cons
 void CartesianDecomposition::check_halo(const std::array<double, 3>& halo) const {
   for (int a = 0; a < 3; ++a) {
     if (dims_[a] > 1 && 1.0 / dims_[a] < halo[a]) {
-      throw Error(format("decomposition: %d ranks along axis %c make regions %.4g box lengths wide, "
-                         "narrower than the ghost layer (%.4g box lengths); use fewer ranks along "
-                         "that axis (decomposition.grid) or a larger box",
-                         dims_[a], "xyz"[a], 1.0 / dims_[a], halo[a]));
+      throw Error(
+          format("decomposition: %d ranks along axis %c make regions %.4g box lengths wide, "
+                 "narrower than the ghost layer (%.4g box lengths); use fewer ranks along "
+                 "that axis (decomposition.grid) or a larger box",
+                 dims_[a], "xyz"[a], 1.0 / dims_[a], halo[a]));
     }
   }
 }
@@ -107,9 +106,10 @@ std::array<int, 3> CartesianDecomposition::choose_dims(int n, const Vec3& Lmin, 
     }
   }
   if (best[0] == 0) {
-    throw Error(format("decomposition: no grid of %d ranks keeps every region at least %.4g wide "
-                       "(smallest box %.4g x %.4g x %.4g); run on fewer ranks",
-                       n, halo, Lmin[0], Lmin[1], Lmin[2]));
+    throw Error(
+        format("decomposition: no grid of %d ranks keeps every region at least %.4g wide "
+               "(smallest box %.4g x %.4g x %.4g); run on fewer ranks",
+               n, halo, Lmin[0], Lmin[1], Lmin[2]));
   }
   return best;
 }

@@ -14,10 +14,14 @@
 namespace pardem {
 
 Engine::Engine(const Comm& comm, const EngineConfig& config, std::unique_ptr<Decomposition> decomposition,
-               const Box& box, const Box& box_ref, std::vector<ParticleRow> rows,
-               std::vector<HistoryRecord> records, EngineStart start)
-    : comm_(comm), config_(config), cutoff_(2.0 * config.r_max + config.skin),
-      dec_(std::move(decomposition)), box_(box), box_ref_(start == EngineStart::Resume ? box_ref : box) {
+               const Box& box, const Box& box_ref, std::vector<ParticleRow> rows, std::vector<HistoryRecord> records,
+               EngineStart start)
+    : comm_(comm),
+      config_(config),
+      cutoff_(2.0 * config.r_max + config.skin),
+      dec_(std::move(decomposition)),
+      box_(box),
+      box_ref_(start == EngineStart::Resume ? box_ref : box) {
   halo_ = std::make_unique<Halo>(comm_, *dec_);
   total_particles_ = comm_.sum(static_cast<std::int64_t>(rows.size()));
   fill_store(rows);
@@ -132,7 +136,7 @@ StepVotes Engine::step(const Vec3& next_box, bool record, StepVotes votes) {
     box_ = next;  // affine: the fractional positions follow the box
   }
   // One reduction decides everything global: rebuild, blow-up, and the caller's votes.
-  std::array<double, 6> red{motion.max_displacement, motion.max_step, force_report_.max_overlap_ratio,
+  std::array<double, 6> red{motion.max_displacement, motion.max_step,        force_report_.max_overlap_ratio,
                             non_finite_ ? 1.0 : 0.0, votes.stop ? 1.0 : 0.0, votes.checkpoint ? 1.0 : 0.0};
   const std::array<double, 6> mine = red;  // (no allocation in the step loop)
   MPI_Allreduce(MPI_IN_PLACE, red.data(), static_cast<int>(red.size()), MPI_DOUBLE, MPI_MAX, comm_.raw());
@@ -156,11 +160,11 @@ void Engine::check_step(const std::array<double, 6>& red, const std::array<doubl
     if (non_finite_) {
       const Index i = first_non_finite(store_);
       const Vec3 x = box_.position(store_.pos[i]);
-      msg = format("non-finite state after step %lld (t = %.6g): particle %u at (%.6g, %.6g, %.6g) has "
-                   "v = (%.4g, %.4g, %.4g), f = (%.4g, %.4g, %.4g); dt = %.4g = tc_min / %.4g",
-                   static_cast<long long>(step_), time_, store_.gid[i], x[0], x[1], x[2],
-                   store_.v[i][0], store_.v[i][1], store_.v[i][2], store_.f[i][0], store_.f[i][1],
-                   store_.f[i][2], dt, tc / dt);
+      msg = format(
+          "non-finite state after step %lld (t = %.6g): particle %u at (%.6g, %.6g, %.6g) has "
+          "v = (%.4g, %.4g, %.4g), f = (%.4g, %.4g, %.4g); dt = %.4g = tc_min / %.4g",
+          static_cast<long long>(step_), time_, store_.gid[i], x[0], x[1], x[2], store_.v[i][0], store_.v[i][1],
+          store_.v[i][2], store_.f[i][0], store_.f[i][1], store_.f[i][2], dt, tc / dt);
     }
     stop_numerical(non_finite_, msg);
   }
@@ -179,8 +183,8 @@ void Engine::check_step(const std::array<double, 6>& red, const std::array<doubl
                    format("particle %u moved %.4g in one step at step %lld (t = %.6g), more than the "
                           "neighbor skin %.4g (speed %.4g > skin/dt = %.4g): contacts would be "
                           "missed or tunnelled through. dt = %.4g = tc_min / %.4g",
-                          fastest_particle(store_, dt), max_step, static_cast<long long>(step_), time_,
-                          skin, max_step / dt, skin / dt, dt, tc / dt));
+                          fastest_particle(store_, dt), max_step, static_cast<long long>(step_), time_, skin,
+                          max_step / dt, skin / dt, dt, tc / dt));
   }
 }
 

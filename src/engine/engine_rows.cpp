@@ -24,7 +24,10 @@ void Engine::fill_store(const std::vector<ParticleRow>& rows) {
 std::vector<HistoryRecord> Engine::records_to_owners(const std::vector<HistoryRecord>& records) const {
   const int P = comm_.size();
   const std::int64_t N = total_particles_;
-  struct Owner { GlobalId id; int rank; };
+  struct Owner {
+    GlobalId id;
+    int rank;
+  };
   std::vector<Owner> owned;
   for (Index i = 0; i < store_.n_owned; ++i) owned.push_back({store_.gid[i], comm_.rank()});
   const auto dir_in = send_rows(comm_, owned, [&](const Owner& o) { return block_of(o.id, N, P); });
@@ -32,7 +35,11 @@ std::vector<HistoryRecord> Engine::records_to_owners(const std::vector<HistoryRe
   std::vector<int> owner_of(static_cast<size_t>(block_begin(N, P, comm_.rank() + 1) - begin), -1);
   for (const Owner& o : dir_in) owner_of[static_cast<size_t>(o.id - begin)] = o.rank;
   // Each record to the directory blocks of a and of b, tagged with the end it is for.
-  struct Tagged { HistoryRecord r; int end; int pad; };
+  struct Tagged {
+    HistoryRecord r;
+    int end;
+    int pad;
+  };
   std::vector<Tagged> tagged;
   for (const HistoryRecord& r : records) {
     tagged.push_back({r, 0, 0});
@@ -40,9 +47,8 @@ std::vector<HistoryRecord> Engine::records_to_owners(const std::vector<HistoryRe
   }
   const auto at_dir = send_rows(comm_, tagged, [&](const Tagged& t) { return block_of(t.end ? t.r.b : t.r.a, N, P); });
   // ... and on to the owner of that end.
-  auto mine = send_rows(comm_, at_dir, [&](const Tagged& t) {
-    return owner_of[static_cast<size_t>((t.end ? t.r.b : t.r.a) - begin)];
-  });
+  auto mine = send_rows(
+      comm_, at_dir, [&](const Tagged& t) { return owner_of[static_cast<size_t>((t.end ? t.r.b : t.r.a) - begin)]; });
   std::vector<HistoryRecord> records_here;
   for (const Tagged& t : mine) records_here.push_back(t.r);
   sort_unique(records_here);
@@ -115,7 +121,11 @@ void Engine::switch_decomposition(std::unique_ptr<Decomposition> next) {
     const auto it = std::lower_bound(to.begin(), to.end(), std::make_pair(id, -1));
     return it != to.end() && it->first == id ? it->second : -1;
   };
-  struct Tagged { HistoryRecord r; int dest; int pad; };
+  struct Tagged {
+    HistoryRecord r;
+    int dest;
+    int pad;
+  };
   std::vector<Tagged> tagged;
   for (const HistoryRecord& r : records_) {
     const int da = dest_of(r.a), db = dest_of(r.b);
@@ -161,7 +171,8 @@ std::vector<double> Engine::owned_forces() const {
 }
 
 void Engine::set_owned_positions(const std::vector<double>& x) {
-  if (x.size() != 3 * static_cast<size_t>(store_.n_owned)) throw Error("internal: set_owned_positions: not n_owned x 3 values");
+  if (x.size() != 3 * static_cast<size_t>(store_.n_owned))
+    throw Error("internal: set_owned_positions: not n_owned x 3 values");
   for (Index i = 0; i < store_.n_owned; ++i) {
     const size_t k = 3 * static_cast<size_t>(i);
     store_.pos[i] = box_.fixed(Vec3(x[k], x[k + 1], x[k + 2]));
@@ -169,7 +180,8 @@ void Engine::set_owned_positions(const std::vector<double>& x) {
 }
 
 void Engine::displace_owned(const std::vector<double>& dx) {
-  if (dx.size() != 3 * static_cast<size_t>(store_.n_owned)) throw Error("internal: displace_owned: not n_owned x 3 values");
+  if (dx.size() != 3 * static_cast<size_t>(store_.n_owned))
+    throw Error("internal: displace_owned: not n_owned x 3 values");
   for (Index i = 0; i < store_.n_owned; ++i)
     for (int a = 0; a < 3; ++a)
       store_.pos[i].c[a] = fixed_advance(store_.pos[i].c[a], dx[3 * static_cast<size_t>(i) + a], box_.to_fixed(a));

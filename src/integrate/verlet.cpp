@@ -7,8 +7,8 @@ namespace pardem {
 
 // The loops keep plain maxima (no index) so that the compiler vectorises them; the fastest
 // particle is looked for only when it is reported (fastest_particle, on a blow-up).
-void kick_drift(ParticleStore& s, const Box& box, const Box& box_next, double dt, bool rotation,
-                MotionReport& report, bool predict) {
+void kick_drift(ParticleStore& s, const Box& box, const Box& box_next, double dt, bool rotation, MotionReport& report,
+                bool predict) {
   const double h = 0.5 * dt;
   const double sx = box.to_fixed(0), sy = box.to_fixed(1), sz = box.to_fixed(2);
   const double nx = box_next.to_length(0), ny = box_next.to_length(1), nz = box_next.to_length(2);

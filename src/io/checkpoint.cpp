@@ -21,17 +21,36 @@ namespace {
 
 using h5::Handle;
 
-double now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 // How a row field is stored: HDF5 element type and size, elements per particle.
-template <class T> struct ColumnType;
-template <> struct ColumnType<std::uint32_t> { static hid_t h5() { return H5T_NATIVE_UINT32; } static constexpr size_t size = 4, width = 1; };
-template <> struct ColumnType<std::uint64_t> { static hid_t h5() { return H5T_NATIVE_UINT64; } static constexpr size_t size = 8, width = 1; };
-template <> struct ColumnType<double> { static hid_t h5() { return H5T_NATIVE_DOUBLE; } static constexpr size_t size = 8, width = 1; };
-template <> struct ColumnType<FixedPos> { static hid_t h5() { return H5T_NATIVE_UINT64; } static constexpr size_t size = 8, width = 3; };
-template <> struct ColumnType<Vec3> { static hid_t h5() { return H5T_NATIVE_DOUBLE; } static constexpr size_t size = 8, width = 3; };
+template <class T>
+struct ColumnType;
+template <>
+struct ColumnType<std::uint32_t> {
+  static hid_t h5() { return H5T_NATIVE_UINT32; }
+  static constexpr size_t size = 4, width = 1;
+};
+template <>
+struct ColumnType<std::uint64_t> {
+  static hid_t h5() { return H5T_NATIVE_UINT64; }
+  static constexpr size_t size = 8, width = 1;
+};
+template <>
+struct ColumnType<double> {
+  static hid_t h5() { return H5T_NATIVE_DOUBLE; }
+  static constexpr size_t size = 8, width = 1;
+};
+template <>
+struct ColumnType<FixedPos> {
+  static hid_t h5() { return H5T_NATIVE_UINT64; }
+  static constexpr size_t size = 8, width = 3;
+};
+template <>
+struct ColumnType<Vec3> {
+  static hid_t h5() { return H5T_NATIVE_DOUBLE; }
+  static constexpr size_t size = 8, width = 3;
+};
 
 // Bytes of one particle's row in the file (the sum over the field list).
 std::int64_t row_bytes() {
@@ -46,8 +65,8 @@ constexpr std::int64_t kContactBytes = 2 * 4 + 3 * 8 + 1;  // pair, spring, stat
 
 // One column (a field of every row) to and from its dataset in /particles, rows [begin, begin + count).
 template <class T>
-void write_column(const Comm& comm, hid_t group, const char* name, const char* what, std::int64_t N,
-                  std::int64_t begin, const std::vector<ParticleRow>& rows, T ParticleRow::*member) {
+void write_column(const Comm& comm, hid_t group, const char* name, const char* what, std::int64_t N, std::int64_t begin,
+                  const std::vector<ParticleRow>& rows, T ParticleRow::*member) {
   using C = ColumnType<T>;
   static_assert(sizeof(T) == C::size * C::width, "a row field is not a packed array of its elements");
   std::vector<char> column(rows.size() * sizeof(T));
@@ -62,7 +81,8 @@ void read_column(const Comm& comm, hid_t group, const char* name, std::int64_t N
   std::vector<char> column(rows.size() * sizeof(T));
   h5::read_rows(comm, group, name, C::h5(), C::size, N, static_cast<int>(C::width), begin,
                 static_cast<std::int64_t>(rows.size()), column.data());
-  for (size_t k = 0; k < rows.size(); ++k) std::memcpy(static_cast<void*>(&(rows[k].*member)), column.data() + k * sizeof(T), sizeof(T));
+  for (size_t k = 0; k < rows.size(); ++k)
+    std::memcpy(static_cast<void*>(&(rows[k].*member)), column.data() + k * sizeof(T), sizeof(T));
 }
 
 void write_state(hid_t g, const RunState& s) {
@@ -120,11 +140,13 @@ void pause_before_rename(const std::string& path, const std::string& tmp, int me
     const char* at = std::strchr(pause, '@');
     if (!at || std::atoi(at + 1) == written) {
       if (me == 0) {
-        std::fprintf(stderr, "checkpoint %s written to %s, pausing %g s before the rename\n", path.c_str(),
-                     tmp.c_str(), std::atof(pause));
+        std::fprintf(stderr, "checkpoint %s written to %s, pausing %g s before the rename\n", path.c_str(), tmp.c_str(),
+                     std::atof(pause));
         std::fflush(stderr);
       }
-      struct timespec ts{static_cast<time_t>(std::atof(pause)), 0};
+      struct timespec ts {
+        static_cast<time_t>(std::atof(pause)), 0
+      };
       nanosleep(&ts, nullptr);
     }
   }
@@ -140,7 +162,8 @@ struct ContactColumns {
 };
 ContactColumns contact_columns(const Comm& comm, std::vector<HistoryRecord> records, std::int64_t N) {
   const int P = comm.size();
-  std::vector<HistoryRecord> rec = send_rows(comm, records, [&](const HistoryRecord& r) { return block_of(r.a, N, P); });
+  std::vector<HistoryRecord> rec =
+      send_rows(comm, records, [&](const HistoryRecord& r) { return block_of(r.a, N, P); });
   std::vector<HistoryRecord>().swap(records);
   std::sort(rec.begin(), rec.end(), history_less);
   ContactColumns c;
@@ -168,8 +191,8 @@ bool is_hdf5_file(const std::string& path) {
   return in.gcount() == 8 && std::memcmp(sig, "\x89HDF\r\n\x1a\n", 8) == 0;
 }
 
-CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunState state,
-                              std::vector<ParticleRow> rows, std::vector<HistoryRecord> records) {
+CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunState state, std::vector<ParticleRow> rows,
+                              std::vector<HistoryRecord> records) {
   const double t0 = now();
   const int P = comm.size(), me = comm.rank();
   const std::int64_t N = comm.sum(static_cast<std::int64_t>(rows.size()));
@@ -213,12 +236,12 @@ CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunStat
     }
     const hid_t d = H5T_NATIVE_DOUBLE;
     Handle gc = h5::create_group(file.get(), "contacts");
-    h5::write_rows(comm, gc.get(), "pair", H5T_NATIVE_UINT32, 4, M, 2, cc.offset, cc.count,
-                   cc.pair.data(), "particle ids a < b of each touching contact");
+    h5::write_rows(comm, gc.get(), "pair", H5T_NATIVE_UINT32, 4, M, 2, cc.offset, cc.count, cc.pair.data(),
+                   "particle ids a < b of each touching contact");
     h5::write_rows(comm, gc.get(), "spring", d, 8, M, 3, cc.offset, cc.count, cc.spring.data(),
                    "tangential spring xi, oriented from a to b");
-    h5::write_rows(comm, gc.get(), "state", H5T_NATIVE_UINT8, 1, M, 1, cc.offset, cc.count,
-                   cc.state.data(), "contact state bits: 1 touching, 2 sliding");
+    h5::write_rows(comm, gc.get(), "state", H5T_NATIVE_UINT8, 1, M, 1, cc.offset, cc.count, cc.state.data(),
+                   "contact state bits: 1 touching, 2 sliding");
   } catch (const std::runtime_error& e) {
     throw Error("checkpoint " + path + ": " + e.what());
   }
@@ -233,8 +256,8 @@ CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunStat
   return io;
 }
 
-CheckpointIO read_checkpoint(const Comm& comm, const std::string& path, RunState& state,
-                             std::vector<ParticleRow>& rows, std::vector<HistoryRecord>& records) {
+CheckpointIO read_checkpoint(const Comm& comm, const std::string& path, RunState& state, std::vector<ParticleRow>& rows,
+                             std::vector<HistoryRecord>& records) {
   const double t0 = now();
   auto fail = [&](const std::string& why) -> Error { return Error(path + ": " + why, kExitCheckpoint); };
   struct stat st;
@@ -248,12 +271,11 @@ CheckpointIO read_checkpoint(const Comm& comm, const std::string& path, RunState
     if (!h5::has_attribute(file.get(), "format"))
       throw std::runtime_error("not a pardem-mpi checkpoint (an HDF5 file without the 'format' attribute)");
     const std::string format = h5::read_string_attribute(file.get(), "format");
-    if (format != kCheckpointFormat)
-      throw std::runtime_error("not a pardem-mpi checkpoint (format '" + format + "')");
+    if (format != kCheckpointFormat) throw std::runtime_error("not a pardem-mpi checkpoint (format '" + format + "')");
     const std::int64_t version = h5::read_int_attribute(file.get(), "format_version");
     if (version != kCheckpointVersion)
-      throw std::runtime_error("checkpoint format version " + std::to_string(version) + ", this pardem-mpi reads version " +
-                               std::to_string(kCheckpointVersion));
+      throw std::runtime_error("checkpoint format version " + std::to_string(version) +
+                               ", this pardem-mpi reads version " + std::to_string(kCheckpointVersion));
     state.job_text = h5::read_string_attribute(file.get(), "job_text");
     state.job_overrides = h5::read_string_attribute(file.get(), "job_overrides");
     state.job_file = h5::read_string_attribute(file.get(), "job_file");
@@ -264,7 +286,8 @@ CheckpointIO read_checkpoint(const Comm& comm, const std::string& path, RunState
     }
     const std::int64_t N = state.particles, M = state.contacts;
     for (const char* g : {"particles", "contacts"})
-      if (H5Lexists(file.get(), g, H5P_DEFAULT) <= 0) throw std::runtime_error(std::string("group '") + g + "' is missing");
+      if (H5Lexists(file.get(), g, H5P_DEFAULT) <= 0)
+        throw std::runtime_error(std::string("group '") + g + "' is missing");
     Handle gp(H5Gopen2(file.get(), "particles", H5P_DEFAULT), H5Gclose);
     const std::int64_t begin = block_begin(N, P, me), count = block_begin(N, P, me + 1) - begin;
     rows.assign(static_cast<size_t>(count), ParticleRow{});
@@ -277,7 +300,8 @@ CheckpointIO read_checkpoint(const Comm& comm, const std::string& path, RunState
       ids_ok &= r.id == static_cast<std::uint64_t>(begin + q) && r.radius > 0 && r.mass > 0;
     }
     const hid_t d = H5T_NATIVE_DOUBLE;
-    if (comm.any(!ids_ok)) throw std::runtime_error("particle rows are not the ids 0..N-1 with positive radius and mass");
+    if (comm.any(!ids_ok))
+      throw std::runtime_error("particle rows are not the ids 0..N-1 with positive radius and mass");
     Handle gc(H5Gopen2(file.get(), "contacts", H5P_DEFAULT), H5Gclose);
     const std::int64_t rbegin = block_begin(M, P, me), rcount = block_begin(M, P, me + 1) - rbegin;
     std::vector<std::uint32_t> pair(2 * static_cast<size_t>(rcount));

@@ -19,10 +19,14 @@ namespace pardem::io {
 
 const char* phase_kind_name(PhaseKind k) {
   switch (k) {
-    case PhaseKind::Gas: return "gas";
-    case PhaseKind::Isotropic: return "isotropic";
-    case PhaseKind::Relax: return "relax";
-    case PhaseKind::Deform: return "deform";
+    case PhaseKind::Gas:
+      return "gas";
+    case PhaseKind::Isotropic:
+      return "isotropic";
+    case PhaseKind::Relax:
+      return "relax";
+    case PhaseKind::Deform:
+      return "deform";
   }
   return "?";
 }
@@ -99,15 +103,12 @@ void read_keys(Context& c, const std::string& prefix, const toml::table* table,
 
 // Reports each key of `t` not in `known`: with `elsewhere_why` if it is in `elsewhere` (a key of
 // another phase kind), else as unknown.
-void check_keys(Context& c, const std::string& prefix, const toml::table& t,
-                const std::vector<std::string>& known,
-                const std::vector<std::string>& elsewhere = {},
-                const std::string& elsewhere_why = "") {
+void check_keys(Context& c, const std::string& prefix, const toml::table& t, const std::vector<std::string>& known,
+                const std::vector<std::string>& elsewhere = {}, const std::string& elsewhere_why = "") {
   for (const auto& [k, v] : t) {
     const std::string key(k.str());
     if (contains(known, key)) continue;
-    c.report(c.at_key(k, v), prefix + "." + key,
-             contains(elsewhere, key) ? elsewhere_why : unknown("key", key, known));
+    c.report(c.at_key(k, v), prefix + "." + key, contains(elsewhere, key) ? elsewhere_why : unknown("key", key, known));
   }
 }
 
@@ -116,8 +117,7 @@ void read_sections(Context& c, const toml::table& root, Job& job) {
   for (const auto& [k, n] : root) {
     const std::string key(k.str());
     if (!contains(tables, key)) {
-      c.report(c.at_key(k, n), key,
-               unknown(n.is_table() ? "table" : "key", key, tables, "tables"));
+      c.report(c.at_key(k, n), key, unknown(n.is_table() ? "table" : "key", key, tables, "tables"));
     }
   }
   for (const auto& section : section_names()) {
@@ -153,8 +153,7 @@ std::string phase_label(const toml::table& t, std::size_t index) {
 // The phase as messages name it: "phase 'load'", or "phase[3]".
 std::string phase_title(const std::string& label) {
   const std::string named = "phase.";
-  return label.compare(0, named.size(), named) == 0 ? "phase '" + label.substr(named.size()) + "'"
-                                                     : label;
+  return label.compare(0, named.size(), named) == 0 ? "phase '" + label.substr(named.size()) + "'" : label;
 }
 
 void check_deform(Context& c, const std::string& label, PhaseSpec& p) {
@@ -162,8 +161,7 @@ void check_deform(Context& c, const std::string& label, PhaseSpec& p) {
   const std::string end = label + ".tau_end";
   if (c.given(end) && c.valid(end) && c.valid(label + ".tau_begin") && p.tau_end <= p.tau_begin) {
     c.report(c.locate(end), end,
-             "must be > tau_begin = " + number_text(p.tau_begin) + ", got " +
-                 number_text(p.tau_end));
+             "must be > tau_begin = " + number_text(p.tau_begin) + ", got " + number_text(p.tau_end));
   }
   p.duration = (p.tau_end - p.tau_begin) * p.period;
 }
@@ -183,8 +181,7 @@ PhaseSpec read_phase(Context& c, const toml::table& t, const std::string& label)
   const auto specs = phase_specs([&](unsigned m) { return (m & kind_bit(*kind)) != 0; });
   const auto takes = names_of(specs);
   check_keys(c, label, t, takes, any_kind,
-             phase_title(label) + " is of kind '" + phase_kind_name(*kind) + "', which takes: " +
-                 join(takes, ", "));
+             phase_title(label) + " is of kind '" + phase_kind_name(*kind) + "', which takes: " + join(takes, ", "));
   read_keys(c, label, &t, specs, p);
   if (*kind == PhaseKind::Deform) check_deform(c, label, p);
   return p;
@@ -198,8 +195,7 @@ void read_phases(Context& c, const toml::table& root, Job& job) {
     return;
   }
   if (!a || !a->is_array_of_tables()) {
-    c.report(c.at(*n), "phase",
-             std::string("expected an array of tables ([[phase]]), got ") + type_name(*n));
+    c.report(c.at(*n), "phase", std::string("expected an array of tables ([[phase]]), got ") + type_name(*n));
     return;
   }
   std::map<std::string, int> first_line;
@@ -209,8 +205,7 @@ void read_phases(Context& c, const toml::table& root, Job& job) {
     const PhaseSpec& p = job.phases.emplace_back(read_phase(c, t, label));
     if (!p.name.empty() && !first_line.emplace(p.name, p.line).second) {
       c.report(c.locate(label + ".name"), label + ".name",
-               "duplicate phase name '" + p.name + "' (first at line " +
-                   std::to_string(first_line[p.name]) + ")");
+               "duplicate phase name '" + p.name + "' (first at line " + std::to_string(first_line[p.name]) + ")");
     }
     if (i > 0 && p.kind == PhaseKind::Gas) {
       c.report(c.locate(label + ".kind"), label + ".kind",
@@ -221,13 +216,12 @@ void read_phases(Context& c, const toml::table& root, Job& job) {
 
 // The particles come either from a gas phase (count, radius_mean, polydispersity) or from a file.
 void check_particles(Context& c, Job& job) {
-  const auto gas = std::find_if(job.phases.begin(), job.phases.end(),
-                                [](const PhaseSpec& p) { return p.kind == PhaseKind::Gas; });
+  const auto gas =
+      std::find_if(job.phases.begin(), job.phases.end(), [](const PhaseSpec& p) { return p.kind == PhaseKind::Gas; });
   const bool has_gas = gas != job.phases.end();
   if (!c.given("particles.start_from")) {
     if (has_gas && !c.given("particles.count")) {
-      c.report(c.locate("particles"), "particles.count",
-               "required key is missing (or give 'start_from')");
+      c.report(c.locate("particles"), "particles.count", "required key is missing (or give 'start_from')");
     }
     if (!has_gas && !job.phases.empty()) {
       c.report(c.locate("particles"), "particles.start_from",
@@ -241,8 +235,8 @@ void check_particles(Context& c, Job& job) {
   }
   if (has_gas) {
     c.report(c.locate("particles.start_from"), "particles.start_from",
-             "cannot be combined with the 'gas' phase '" + gas->name + "' (line " +
-                 std::to_string(gas->line) + "), which creates the particles");
+             "cannot be combined with the 'gas' phase '" + gas->name + "' (line " + std::to_string(gas->line) +
+                 "), which creates the particles");
   }
   std::filesystem::path f(job.particles.start_from);
   if (f.is_relative()) f = std::filesystem::path(job.file).parent_path() / f;
@@ -254,18 +248,17 @@ void check_combinations(Context& c, Job& job) {
   check_particles(c, job);
   exactly_one(c, "time", "dt", "dt_over_tc");
   if (job.contact.mu > 0 && !(job.contact.kt > 0) && c.valid("contact.kt")) {
-    c.report(c.locate("contact.kt"), "contact.kt",
-             "must be > 0 when contact.mu > 0 (friction needs a tangential spring), got " +
-                 number_text(job.contact.kt));
+    c.report(
+        c.locate("contact.kt"), "contact.kt",
+        "must be > 0 when contact.mu > 0 (friction needs a tangential spring), got " + number_text(job.contact.kt));
   }
   const double r = job.particles.radius_mean;
   if (!c.given("neighbors.skin")) {
     job.neighbors.skin = 0.2 * r;  // the fastest skin measured (docs/accuracy.md)
-  } else if (c.valid("neighbors.skin") && c.valid("particles.radius_mean") &&
-             job.neighbors.skin > 2 * r) {
-    c.report(c.locate("neighbors.skin"), "neighbors.skin",
-             "must be <= 2 * particles.radius_mean = " + number_text(2 * r) + ", got " +
-                 number_text(job.neighbors.skin));
+  } else if (c.valid("neighbors.skin") && c.valid("particles.radius_mean") && job.neighbors.skin > 2 * r) {
+    c.report(
+        c.locate("neighbors.skin"), "neighbors.skin",
+        "must be <= 2 * particles.radius_mean = " + number_text(2 * r) + ", got " + number_text(job.neighbors.skin));
   }
   if (!c.given("job.output")) job.output_dir = "run/" + job.name;
 }

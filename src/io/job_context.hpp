@@ -72,18 +72,14 @@ class Context {
     return it == given_.end() ? nullptr : it->second;
   }
   void set_bad(const std::string& path) { bad_.push_back(path); }
-  bool valid(const std::string& path) const {
-    return std::find(bad_.begin(), bad_.end(), path) == bad_.end();
-  }
+  bool valid(const std::string& path) const { return std::find(bad_.begin(), bad_.end(), path) == bad_.end(); }
   void set_origin(const toml::node* n, const std::string& arg) { origin_[n] = arg; }
   void forget_origin(const toml::node* n) { origin_.erase(n); }
 
   void fill_where(Job& job) const {
     for (const auto& [path, n] : given_) {
       const auto line = n->source().begin.line;
-      job.where[path] = origin_.count(n) ? "--set"
-                        : line > 0       ? file_ + ":" + std::to_string(line)
-                                         : file_;
+      job.where[path] = origin_.count(n) ? "--set" : line > 0 ? file_ + ":" + std::to_string(line) : file_;
     }
   }
   void throw_if_any() {
@@ -104,9 +100,9 @@ class Context {
   std::string file_;
   const std::vector<std::string>& overrides_;
   std::vector<Issue> issues_;
-  std::map<std::string, const toml::node*> given_;  // key path -> node, as given
-  std::vector<std::string> bad_;                    // key paths whose value was rejected
-  std::map<const toml::node*, std::string> origin_; // node -> the --set argument that made it
+  std::map<std::string, const toml::node*> given_;   // key path -> node, as given
+  std::vector<std::string> bad_;                     // key paths whose value was rejected
+  std::map<const toml::node*, std::string> origin_;  // node -> the --set argument that made it
 };
 
 // Text helpers (job_overrides.cpp).

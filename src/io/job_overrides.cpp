@@ -52,8 +52,8 @@ std::vector<std::string> table_names() {
 }
 
 // "unknown key (did you mean 'count'?)", or the known names when none is close.
-std::string unknown(const char* what, const std::string& word,
-                    const std::vector<std::string>& known, const char* known_what) {
+std::string unknown(const char* what, const std::string& word, const std::vector<std::string>& known,
+                    const char* known_what) {
   const std::string* best = nullptr;
   std::size_t best_distance = 3;
   for (const auto& k : known) {
@@ -91,8 +91,7 @@ toml::table* override_table(Context& c, toml::table& root, const std::string& pa
       if (n == name) return t;
       names.push_back(n);
     }
-    c.report(loc, "phase." + name,
-             "no phase named '" + name + "' (phases: " + join(names, ", ") + ")");
+    c.report(loc, "phase." + name, "no phase named '" + name + "' (phases: " + join(names, ", ") + ")");
     return nullptr;
   }
   if (parts.size() != 2) {

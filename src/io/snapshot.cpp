@@ -40,9 +40,15 @@ void write_xdmf(const std::string& path, const std::vector<Entry>& entries) {
       << "    <Time Value=\"" << format("%.17g", e.time) << "\"/>\n"
       << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\"/>\n"
       << "    <Geometry GeometryType=\"XYZ\">" << item("position", 3, "Float", 8) << "</Geometry>\n";
-    const struct { const char* name; int width; const char* type; int prec; } attrs[] = {
-        {"radius", 1, "Float", 8}, {"mass", 1, "Float", 8}, {"velocity", 3, "Float", 8}, {"angular_velocity", 3, "Float", 8},
-        {"force", 3, "Float", 8}, {"contact_count", 1, "Int", 4}, {"id", 1, "UInt", 4}};
+    const struct {
+      const char* name;
+      int width;
+      const char* type;
+      int prec;
+    } attrs[] = {{"radius", 1, "Float", 8},   {"mass", 1, "Float", 8},
+                 {"velocity", 3, "Float", 8}, {"angular_velocity", 3, "Float", 8},
+                 {"force", 3, "Float", 8},    {"contact_count", 1, "Int", 4},
+                 {"id", 1, "UInt", 4}};
     for (const auto& a : attrs)
       x << "    <Attribute Name=\"" << a.name << "\" AttributeType=\"" << (a.width == 3 ? "Vector" : "Scalar")
         << "\" Center=\"Node\">" << item(a.name, a.width, a.type, a.prec) << "</Attribute>\n";
@@ -70,8 +76,7 @@ std::vector<Entry> list_snapshots(const std::string& dir) {
     try {
       out.push_back({h5::read_int_attribute(f, "step"), h5::read_double_attribute(f, "time"),
                      h5::read_int_attribute(f, "particles"), "snapshots/" + n});
-    } catch (const std::exception&) {
-    }
+    } catch (const std::exception&) {}
     H5Fclose(f);
   }
   return out;
@@ -82,8 +87,8 @@ void write_particle_columns(const Comm& comm, hid_t file, const std::vector<Snap
   const std::int64_t begin = block_begin(n, comm.size(), comm.rank()), count = static_cast<std::int64_t>(block.size());
   std::vector<std::uint32_t> id(block.size());
   std::vector<std::int32_t> ncontact(block.size());
-  std::vector<double> x(3 * block.size()), r(block.size()), m(block.size()), v(3 * block.size()),
-      w(3 * block.size()), f(3 * block.size());
+  std::vector<double> x(3 * block.size()), r(block.size()), m(block.size()), v(3 * block.size()), w(3 * block.size()),
+      f(3 * block.size());
   for (size_t k = 0; k < block.size(); ++k) {
     id[k] = block[k].id;
     ncontact[k] = block[k].contacts;
@@ -149,12 +154,10 @@ void write_snapshot(const Comm& comm, const std::string& output_dir, const Snaps
   try {
     const std::vector<SnapshotRow> block = rows_to_id_blocks(comm, rows, n);
     // Contacts to the block of their lower id, sorted there: the file is in (a, b) order.
-    std::vector<SnapshotContact> cs = send_rows(comm, contacts, [&](const SnapshotContact& c) {
-      return block_of(c.a, n, comm.size());
-    });
-    std::sort(cs.begin(), cs.end(), [](const SnapshotContact& p, const SnapshotContact& q) {
-      return p.a != q.a ? p.a < q.a : p.b < q.b;
-    });
+    std::vector<SnapshotContact> cs =
+        send_rows(comm, contacts, [&](const SnapshotContact& c) { return block_of(c.a, n, comm.size()); });
+    std::sort(cs.begin(), cs.end(),
+              [](const SnapshotContact& p, const SnapshotContact& q) { return p.a != q.a ? p.a < q.a : p.b < q.b; });
     const std::int64_t M = comm.sum(static_cast<std::int64_t>(cs.size()));
     h5::Handle file = h5::create_parallel(comm, path + ".tmp");
     h5::write_attribute(file.get(), "step", step);

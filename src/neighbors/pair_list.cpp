@@ -21,8 +21,7 @@ std::pair<size_t, size_t> records_of(const std::vector<HistoryRecord>& h, Global
 }  // namespace
 
 void build_pair_list(const ParticleStore& s, const Box& box, const CellGrid& g, double skin,
-                     const std::vector<HistoryRecord>& history, PairList& list,
-                     NeighborStats& stats) {
+                     const std::vector<HistoryRecord>& history, PairList& list, NeighborStats& stats) {
   list.clear();
   const Index n = s.size();
   std::vector<Index> order(static_cast<size_t>(n));
@@ -54,16 +53,22 @@ void build_pair_list(const ParticleStore& s, const Box& box, const CellGrid& g, 
     const double ri = s.radius[i] + skin;
     for (int dz = -1; dz <= 1; ++dz) {
       int z = l[2] + dz;
-      if (g.periodic[2]) z = (z + g.nlocal[2]) % g.nlocal[2];
-      else if (z < 0 || z >= g.nlocal[2]) continue;
+      if (g.periodic[2])
+        z = (z + g.nlocal[2]) % g.nlocal[2];
+      else if (z < 0 || z >= g.nlocal[2])
+        continue;
       for (int dy = -1; dy <= 1; ++dy) {
         int y = l[1] + dy;
-        if (g.periodic[1]) y = (y + g.nlocal[1]) % g.nlocal[1];
-        else if (y < 0 || y >= g.nlocal[1]) continue;
+        if (g.periodic[1])
+          y = (y + g.nlocal[1]) % g.nlocal[1];
+        else if (y < 0 || y >= g.nlocal[1])
+          continue;
         for (int dx = -1; dx <= 1; ++dx) {
           int x = l[0] + dx;
-          if (g.periodic[0]) x = (x + g.nlocal[0]) % g.nlocal[0];
-          else if (x < 0 || x >= g.nlocal[0]) continue;
+          if (g.periodic[0])
+            x = (x + g.nlocal[0]) % g.nlocal[0];
+          else if (x < 0 || x >= g.nlocal[0])
+            continue;
           const int cell = x + g.nlocal[0] * (y + g.nlocal[1] * z);
           for (Index m = g.cell_begin[cell]; m < g.cell_begin[cell + 1]; ++m) {
             const Index j = g.members[m];
@@ -76,8 +81,7 @@ void build_pair_list(const ParticleStore& s, const Box& box, const CellGrid& g, 
         }
       }
     }
-    std::sort(partners.begin(), partners.end(),
-              [&](Index x, Index y) { return s.key[x] < s.key[y]; });
+    std::sort(partners.begin(), partners.end(), [&](Index x, Index y) { return s.key[x] < s.key[y]; });
     for (Index j : partners) {
       list.lo.push_back(i);
       list.hi.push_back(j);

@@ -20,9 +20,12 @@ constexpr const char* kPeriodicPrefix = "checkpoint-step";
 
 std::string checkpoint_path(const std::string& dir, CheckpointKind kind, const std::string& phase, std::int64_t step) {
   switch (kind) {
-    case CheckpointKind::PhaseEnd: return dir + "/checkpoint-" + phase + ".h5";
-    case CheckpointKind::Periodic: return dir + "/" + kPeriodicPrefix + format("%012lld.h5", static_cast<long long>(step));
-    case CheckpointKind::Emergency: return dir + "/checkpoint-emergency.h5";
+    case CheckpointKind::PhaseEnd:
+      return dir + "/checkpoint-" + phase + ".h5";
+    case CheckpointKind::Periodic:
+      return dir + "/" + kPeriodicPrefix + format("%012lld.h5", static_cast<long long>(step));
+    case CheckpointKind::Emergency:
+      return dir + "/checkpoint-emergency.h5";
   }
   return dir + "/checkpoint.h5";
 }
@@ -42,11 +45,12 @@ void restore_progress(const io::Job& job, const std::string& path, const io::Run
   if (!restart) return;
   if (st.phase < static_cast<std::int64_t>(job.phases.size()) &&
       job.phases[static_cast<size_t>(st.phase)].name != st.phase_name) {
-    throw JobError(format("%s: the checkpoint continues phase %lld '%s', but phase %lld of %s is '%s': "
-                          "restart with the job that wrote it (or start a new job from it with "
-                          "particles.start_from)", path.c_str(), static_cast<long long>(st.phase),
-                          st.phase_name.c_str(), static_cast<long long>(st.phase), job.file.c_str(),
-                          job.phases[static_cast<size_t>(st.phase)].name.c_str()));
+    throw JobError(
+        format("%s: the checkpoint continues phase %lld '%s', but phase %lld of %s is '%s': "
+               "restart with the job that wrote it (or start a new job from it with "
+               "particles.start_from)",
+               path.c_str(), static_cast<long long>(st.phase), st.phase_name.c_str(), static_cast<long long>(st.phase),
+               job.file.c_str(), job.phases[static_cast<size_t>(st.phase)].name.c_str()));
   }
   progress.resuming = true;
   step = st.step;
@@ -63,7 +67,12 @@ void restore_progress(const io::Job& job, const std::string& path, const io::Run
 
 Checkpointer::Checkpointer(const Comm& comm, const io::Job& job, std::string dir, bool enabled, bool quiet,
                            RunProgress& progress, Timers& timers)
-    : comm_(comm), job_(job), dir_(std::move(dir)), enabled_(enabled), quiet_(quiet), progress_(progress),
+    : comm_(comm),
+      job_(job),
+      dir_(std::move(dir)),
+      enabled_(enabled),
+      quiet_(quiet),
+      progress_(progress),
       timers_(timers) {}
 
 io::CheckpointIO Checkpointer::write(const Engine& engine, const std::string& path, size_t phase,
@@ -79,9 +88,9 @@ io::CheckpointIO Checkpointer::write(const Engine& engine, const std::string& pa
   const size_t tp = phase_step > 0 || phase == 0 ? phase : phase - 1;
   if (tp < job_.phases.size() && job_.phases[tp].kind == io::PhaseKind::Deform) {
     const auto& ps = job_.phases[tp];
-    st.tau = phase_step > 0 ? std::min(ps.tau_begin + static_cast<double>(phase_step) * engine.config().dt / ps.period,
-                                       ps.tau_end)
-                            : ps.tau_end;
+    st.tau = phase_step > 0
+                 ? std::min(ps.tau_begin + static_cast<double>(phase_step) * engine.config().dt / ps.period, ps.tau_end)
+                 : ps.tau_end;
   }
   st.box = engine.box().lengths();
   st.box_ref = engine.box_ref().lengths();
@@ -141,7 +150,8 @@ void Checkpointer::periodic(const Engine& engine, size_t phase, std::int64_t pha
   const std::string path = checkpoint_path(dir_, CheckpointKind::Periodic, "", engine.step_count());
   write(engine, path, phase, phase_step);
   if (!quiet_)
-    log_info(format("checkpoint %s (%s, %.1f MB, %.3f s)", path.c_str(), why, last_write_.bytes / 1e6, last_write_.seconds));
+    log_info(
+        format("checkpoint %s (%s, %.1f MB, %.3f s)", path.c_str(), why, last_write_.bytes / 1e6, last_write_.seconds));
   if (!comm_.root()) return;
   // Keep the newest `keep` periodic checkpoints (names sort by step).
   std::vector<std::string> names;

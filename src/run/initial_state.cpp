@@ -7,10 +7,10 @@
 #include <functional>
 #include <numeric>
 
+#include "pardem/box/box.hpp"
 #include "pardem/core/constants.hpp"
 #include "pardem/core/error.hpp"
 #include "pardem/core/log.hpp"
-#include "pardem/box/box.hpp"
 #include "pardem/core/random.hpp"
 #include "pardem/io/checkpoint.hpp"
 #include "pardem/io/particle_file.hpp"
@@ -24,9 +24,8 @@ namespace {
 // Random sequential addition of non-overlapping spheres in a periodic box (identical on every
 // rank: the same seed gives the same sequence).
 void place_randomly(std::vector<io::ParticleRecord>& p, const Vec3& L, Random& rng) {
-  const double rmax = std::max_element(p.begin(), p.end(), [](auto& a, auto& b) {
-                        return a.radius < b.radius;
-                      })->radius;
+  const double rmax =
+      std::max_element(p.begin(), p.end(), [](auto& a, auto& b) { return a.radius < b.radius; })->radius;
   int nc[3];
   for (int a = 0; a < 3; ++a) nc[a] = std::max(1, static_cast<int>(L[a] / (2.0 * rmax)));
   std::vector<std::vector<int>> cells(static_cast<size_t>(nc[0]) * nc[1] * nc[2]);
@@ -51,7 +50,10 @@ void place_randomly(std::vector<io::ParticleRecord>& p, const Vec3& L, Random& r
             for (int j : cells[q[0] + nc[0] * (q[1] + nc[1] * q[2])]) {
               const Vec3 d = minimum_image(x - p[j].x, L);
               const double R = p[idx].radius + p[j].radius;
-              if (d.squaredNorm() < R * R) { ok = false; break; }
+              if (d.squaredNorm() < R * R) {
+                ok = false;
+                break;
+              }
             }
           }
       if (!ok) continue;
@@ -60,8 +62,10 @@ void place_randomly(std::vector<io::ParticleRecord>& p, const Vec3& L, Random& r
       placed = true;
     }
     if (!placed) {
-      throw JobError(format("gas phase: could not place particle %zu of %zu without overlap; lower "
-                            "the gas volume_fraction", idx + 1, p.size()));
+      throw JobError(
+          format("gas phase: could not place particle %zu of %zu without overlap; lower "
+                 "the gas volume_fraction",
+                 idx + 1, p.size()));
     }
   }
 }
@@ -80,7 +84,8 @@ ParticleRow row_of(const io::ParticleRecord& r, const Box& box, double density) 
 }
 
 // Every rank generates the same gas (same seed) and keeps every P-th particle.
-std::vector<ParticleRow> gas_rows(const Comm& comm, const io::Job& job, Vec3& L, std::array<std::uint64_t, 4>& rng_state) {
+std::vector<ParticleRow> gas_rows(const Comm& comm, const io::Job& job, Vec3& L,
+                                  std::array<std::uint64_t, 4>& rng_state) {
   const auto& ps = job.particles;
   Random rng(ps.seed);
   const double w = ps.polydispersity;
@@ -132,9 +137,10 @@ std::vector<ParticleRow> file_rows(const Comm& comm, const io::Job& job, const s
   for (size_t k = 0; k < set.particles.size(); ++k) {
     io::ParticleRecord& r = set.particles[k];
     if (r.density > 0 && std::abs(r.density - rho) > 1e-12 * rho)
-      throw JobError(format("%s: particle %u of %s has density %.10g, the job's particles.density is "
-                            "%.10g (one material per job)", job.locate("particles.density").c_str(),
-                            r.id, path.c_str(), r.density, rho));
+      throw JobError(
+          format("%s: particle %u of %s has density %.10g, the job's particles.density is "
+                 "%.10g (one material per job)",
+                 job.locate("particles.density").c_str(), r.id, path.c_str(), r.density, rho));
     r.id = static_cast<GlobalId>(k);
     if (k % static_cast<size_t>(comm.size()) == static_cast<size_t>(comm.rank())) rows.push_back(row_of(r, b, rho));
   }
@@ -143,8 +149,8 @@ std::vector<ParticleRow> file_rows(const Comm& comm, const io::Job& job, const s
 
 }  // namespace
 
-InitialState initial_state(const Comm& comm, const io::Job& job, const std::string& restart,
-                           RunProgress& progress, std::int64_t& step, double& time) {
+InitialState initial_state(const Comm& comm, const io::Job& job, const std::string& restart, RunProgress& progress,
+                           std::int64_t& step, double& time) {
   InitialState init;
   Vec3& L = init.box;
   const bool gas = !job.phases.empty() && job.phases[0].kind == io::PhaseKind::Gas && restart.empty();

@@ -66,8 +66,8 @@ void Outputs::row(const Engine& engine, size_t phase, double tau, const Vec3& ra
                   const GlobalQuantities& g) {
   if (!series_) return;
   ScopedTimer t(timers_, Section::IO);
-  const RowData r{engine.step_count(), engine.time(), tau, static_cast<int>(phase), engine.box().lengths(),
-                  strain_reference, rate, &g};
+  const RowData r{engine.step_count(),    engine.time(),    tau,  static_cast<int>(phase),
+                  engine.box().lengths(), strain_reference, rate, &g};
   series_->append(timeseries_row(r));
 }
 
@@ -76,10 +76,14 @@ void Outputs::polar(const Engine& engine, size_t phase, double tau, const PolarD
   if (!series_) return;
   ScopedTimer t(timers_, Section::IO);
   auto vec = [](const auto& a) { return std::vector<double>(a.begin(), a.end()); };
-  series_->write_polar(progress_.polar_index++,
-                       {{"tau", tau}, {"t", engine.time()}, {"step", double(engine.step_count())}, {"phase", double(phase)}},
-                       {{"theta", vec(p.theta)}, {"count", vec(p.count)}, {"density", vec(p.density)},
-                        {"mean_fn", vec(p.mean_fn)}, {"mean_mobilization", vec(p.mean_mobilization)}});
+  series_->write_polar(
+      progress_.polar_index++,
+      {{"tau", tau}, {"t", engine.time()}, {"step", double(engine.step_count())}, {"phase", double(phase)}},
+      {{"theta", vec(p.theta)},
+       {"count", vec(p.count)},
+       {"density", vec(p.density)},
+       {"mean_fn", vec(p.mean_fn)},
+       {"mean_mobilization", vec(p.mean_mobilization)}});
 }
 
 void Outputs::particles(const Engine& engine, const std::string& phase) {

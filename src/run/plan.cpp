@@ -17,9 +17,11 @@ std::unique_ptr<Decomposition> job_decomposition(const io::Job& job, const std::
   for (const auto& p : plan) Lmin = Lmin.cwiseMin(p.box_min);
   for (int a = 0; a < 3; ++a) {
     if (Lmin[a] < 3.0 * rc) {
-      throw JobError(format("%s: the box becomes %.5g long along %c, less than three neighbor "
-                            "cutoffs (3 x (2 r_max + skin) = %.5g): use more particles or a "
-                            "smaller deformation", job.file.c_str(), Lmin[a], "xyz"[a], 3.0 * rc));
+      throw JobError(
+          format("%s: the box becomes %.5g long along %c, less than three neighbor "
+                 "cutoffs (3 x (2 r_max + skin) = %.5g): use more particles or a "
+                 "smaller deformation",
+                 job.file.c_str(), Lmin[a], "xyz"[a], 3.0 * rc));
     }
   }
   const std::array<int, 3> dims = job.decomposition.grid;
@@ -30,10 +32,10 @@ std::unique_ptr<Decomposition> job_decomposition(const io::Job& job, const std::
   } else {
     for (int a = 0; a < 3; ++a)
       if (dims[a] > 1 && Lmin[a] / dims[a] < rc)
-        throw JobError(format("%s: %d ranks along %c make regions %.4g wide when the box is "
-                              "smallest, narrower than the ghost layer %.4g",
-                              job.locate("decomposition.grid").c_str(), dims[a], "xyz"[a],
-                              Lmin[a] / dims[a], rc));
+        throw JobError(
+            format("%s: %d ranks along %c make regions %.4g wide when the box is "
+                   "smallest, narrower than the ghost layer %.4g",
+                   job.locate("decomposition.grid").c_str(), dims[a], "xyz"[a], Lmin[a] / dims[a], rc));
   }
   DecompositionRequest request;
   request.kind = DecompositionKind::Cartesian;
@@ -42,7 +44,6 @@ std::unique_ptr<Decomposition> job_decomposition(const io::Job& job, const std::
   request.cutoff = rc;
   return make_decomposition(request, rank, size);
 }
-
 
 // ---------------------------------------------------------------------------------------------
 Derived derive_physics(const io::Job& job, const ParticleTotals& totals, bool force_general_kernel) {
@@ -60,21 +61,22 @@ Derived derive_physics(const io::Job& job, const ParticleTotals& totals, bool fo
   d.mean = contact::normal_timing(law, mass(d.r_mean), mass(d.r_mean));
   d.largest = contact::normal_timing(law, mass(d.r_max), mass(d.r_max));
   d.tangential_smallest = contact::tangential_timing(law, d.m_min, d.m_min);
-  d.kernel = force_general_kernel || job.contact.kernel == "general" ? KernelChoice::general()
-                                                                          : KernelChoice::for_scene(law);
+  d.kernel =
+      force_general_kernel || job.contact.kernel == "general" ? KernelChoice::general() : KernelChoice::for_scene(law);
 
   if (d.smallest.overdamped) {
-    throw JobError(format("%s: the smallest pair (r = %.4g) is overdamped: eta = gamma_n/(2 m_red) "
-                          "= %.4g >= omega0 = %.4g; gamma_n must be below %.4g",
-                          job.locate("contact.gamma_n").c_str(), d.r_min, d.smallest.eta,
-                          d.smallest.omega0, 2.0 * d.smallest.m_red * d.smallest.omega0));
+    throw JobError(
+        format("%s: the smallest pair (r = %.4g) is overdamped: eta = gamma_n/(2 m_red) "
+               "= %.4g >= omega0 = %.4g; gamma_n must be below %.4g",
+               job.locate("contact.gamma_n").c_str(), d.r_min, d.smallest.eta, d.smallest.omega0,
+               2.0 * d.smallest.m_red * d.smallest.omega0));
   }
   if (law.mu > 0 && d.tangential_smallest.overdamped) {
-    throw JobError(format("%s: the tangential oscillation of the smallest pair is overdamped "
-                          "(eta_t = %.4g >= omega_t = %.4g); gamma_t must be below %.4g",
-                          job.locate("contact.gamma_t").c_str(), d.tangential_smallest.eta,
-                          d.tangential_smallest.omega0,
-                          2.0 * d.tangential_smallest.m_red * d.tangential_smallest.omega0));
+    throw JobError(
+        format("%s: the tangential oscillation of the smallest pair is overdamped "
+               "(eta_t = %.4g >= omega_t = %.4g); gamma_t must be below %.4g",
+               job.locate("contact.gamma_t").c_str(), d.tangential_smallest.eta, d.tangential_smallest.omega0,
+               2.0 * d.tangential_smallest.m_red * d.tangential_smallest.omega0));
   }
   d.tc_min = d.smallest.tc;
   const bool absolute = job.time.dt > 0.0;
@@ -88,13 +90,15 @@ Derived derive_physics(const io::Job& job, const ParticleTotals& totals, bool fo
   if (damping.translational > 0) d.dt_bound = std::min(d.dt_bound, 2.0 * d.m_min / damping.translational);
   const std::string key = absolute ? "time.dt" : "time.dt_over_tc";
   if (!(d.dt <= d.dt_bound) && job.safety.allow_unstable_dt) {
-    log_warn(format("%s: dt = %.4g is above the stability bound %.4g (safety.allow_unstable_dt = true): "
-                    "the run is stopped when the growth is detected", job.locate(key).c_str(), d.dt, d.dt_bound));
+    log_warn(
+        format("%s: dt = %.4g is above the stability bound %.4g (safety.allow_unstable_dt = true): "
+               "the run is stopped when the growth is detected",
+               job.locate(key).c_str(), d.dt, d.dt_bound));
   } else if (!(d.dt <= d.dt_bound)) {
-    throw JobError(format("%s: dt = %.4g (dt/tc_min = %.4g) is above the stability bound %.4g "
-                          "(dt/tc_min = %.4g) for the lightest pair; use a smaller time step",
-                          job.locate(key).c_str(), d.dt, d.dt / d.tc_min, d.dt_bound,
-                          d.dt_bound / d.tc_min));
+    throw JobError(
+        format("%s: dt = %.4g (dt/tc_min = %.4g) is above the stability bound %.4g "
+               "(dt/tc_min = %.4g) for the lightest pair; use a smaller time step",
+               job.locate(key).c_str(), d.dt, d.dt / d.tc_min, d.dt_bound, d.dt_bound / d.tc_min));
   }
   return d;
 }
@@ -153,10 +157,10 @@ std::vector<PhasePlan> plan_phases(const io::Job& job, const Derived& derived, c
           reference = L;
           have_reference = true;
         } else if (!have_reference) {
-          throw JobError(format("%s: phase '%s' starts at tau_begin = %g but no earlier deform "
-                                "phase starts the cycle at tau = 0 (the reference box is unknown)",
-                                job.locate("phase." + ps.name + ".tau_begin").c_str(),
-                                ps.name.c_str(), ps.tau_begin));
+          throw JobError(
+              format("%s: phase '%s' starts at tau_begin = %g but no earlier deform "
+                     "phase starts the cycle at tau = 0 (the reference box is unknown)",
+                     job.locate("phase." + ps.name + ".tau_begin").c_str(), ps.name.c_str(), ps.tau_begin));
         }
         p.cycle.L0 = reference;
         p.cycle.period = ps.period;
@@ -165,18 +169,17 @@ std::vector<PhasePlan> plan_phases(const io::Job& job, const Derived& derived, c
         if (ps.volume_fraction_max > 0) {
           const double v0 = particle_volume / reference.prod();
           if (!(ps.volume_fraction_max > v0)) {
-            throw JobError(format("%s: volume_fraction_max = %g must exceed the volume fraction "
-                                  "at tau = 0 (%.4g)",
-                                  job.locate("phase." + ps.name + ".volume_fraction_max").c_str(),
-                                  ps.volume_fraction_max, v0));
+            throw JobError(
+                format("%s: volume_fraction_max = %g must exceed the volume fraction "
+                       "at tau = 0 (%.4g)",
+                       job.locate("phase." + ps.name + ".volume_fraction_max").c_str(), ps.volume_fraction_max, v0));
           }
           amp = amplitude_for_volume_ratio(wgt, v0 / ps.volume_fraction_max);
         }
         p.cycle.e = amp * wgt;
         p.box_begin = p.cycle.lengths(ps.tau_begin);
         p.box_end = p.cycle.lengths(ps.tau_end);
-        p.steps = static_cast<std::int64_t>(
-            std::ceil((ps.tau_end - ps.tau_begin) * ps.period / derived.dt - 1e-9));
+        p.steps = static_cast<std::int64_t>(std::ceil((ps.tau_end - ps.tau_begin) * ps.period / derived.dt - 1e-9));
         break;
       }
     }

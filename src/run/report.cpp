@@ -22,63 +22,64 @@ std::string hms(double s) {
 std::vector<std::string> Simulation::describe() const {
   std::vector<std::string> out;
   const Derived& d = derived_;
-  out.push_back(format("pardem-mpi %s: job %s ('%s') on %d rank(s), decomposition %s",
-                       PARDEM_VERSION, job_.file.c_str(), job_.name.c_str(), comm_.size(),
+  out.push_back(format("pardem-mpi %s: job %s ('%s') on %d rank(s), decomposition %s", PARDEM_VERSION,
+                       job_.file.c_str(), job_.name.c_str(), comm_.size(),
                        engine_->decomposition().describe().c_str()));
-  out.push_back(format("particles: N = %lld, radii [%.4g, %.4g] mean %.4g, density %.6g, "
-                       "box %.5g x %.5g x %.5g, volume fraction %.4f",
-                       static_cast<long long>(totals_.count), d.r_min, d.r_max, d.r_mean,
-                       job_.particles.density, engine_->box().length(0), engine_->box().length(1), engine_->box().length(2),
-                       totals_.volume / engine_->box().volume()));
+  out.push_back(
+      format("particles: N = %lld, radii [%.4g, %.4g] mean %.4g, density %.6g, "
+             "box %.5g x %.5g x %.5g, volume fraction %.4f",
+             static_cast<long long>(totals_.count), d.r_min, d.r_max, d.r_mean, job_.particles.density,
+             engine_->box().length(0), engine_->box().length(1), engine_->box().length(2),
+             totals_.volume / engine_->box().volume()));
   const contact::LawParams& law = engine_->config().law;
   const BackgroundDamping& damping = engine_->config().damping;
-  out.push_back(format("contact: kn %.6g, kt %.6g, gamma_n %.6g, gamma_t %.6g, mu %.6g; "
-                       "background damping %.6g (translation), %.6g (rotation)",
-                       law.kn, law.kt, law.gamma_n, law.gamma_t, law.mu,
-                       damping.translational, damping.rotational));
+  out.push_back(
+      format("contact: kn %.6g, kt %.6g, gamma_n %.6g, gamma_t %.6g, mu %.6g; "
+             "background damping %.6g (translation), %.6g (rotation)",
+             law.kn, law.kt, law.gamma_n, law.gamma_t, law.mu, damping.translational, damping.rotational));
   out.push_back("pair (radii)            tc          e_n       eta/omega0");
   auto row = [&](const char* name, double r, const contact::PairTiming& t) {
-    out.push_back(format("%-8s (%5.3g, %5.3g)   %.5g   %.6f   %.4g", name, r, r, t.tc, t.e_n,
-                         t.eta / t.omega0));
+    out.push_back(format("%-8s (%5.3g, %5.3g)   %.5g   %.6f   %.4g", name, r, r, t.tc, t.e_n, t.eta / t.omega0));
   };
   row("smallest", d.r_min, d.smallest);
   row("mean", d.r_mean, d.mean);
   row("largest", d.r_max, d.largest);
-  out.push_back(format("dt = %.6g = tc_min / %.4g; stability bound dt <= %.4g (tc_min / %.3g)",
-                       d.dt, d.tc_min / d.dt, d.dt_bound, d.tc_min / d.dt_bound));
+  out.push_back(format("dt = %.6g = tc_min / %.4g; stability bound dt <= %.4g (tc_min / %.3g)", d.dt, d.tc_min / d.dt,
+                       d.dt_bound, d.tc_min / d.dt_bound));
   out.push_back(format("kernel: friction %s, contact damping %s; neighbor skin %.4g",
-                       d.kernel.friction ? "on" : "off (mu = 0)",
-                       d.kernel.damping ? "on" : "off", job_.neighbors.skin));
+                       d.kernel.friction ? "on" : "off (mu = 0)", d.kernel.damping ? "on" : "off",
+                       job_.neighbors.skin));
   std::int64_t total = 0;
   for (const auto& p : plan_) {
     total += p.steps;
     std::string extra;
     if (p.spec.kind == io::PhaseKind::Deform)
       extra = format(", tau %.3g -> %.3g, period %.6g", p.spec.tau_begin, p.spec.tau_end, p.spec.period);
-    out.push_back(format("phase %-10s %-9s %9lld steps (t = %.6g), box %.5g x %.5g x %.5g -> "
-                         "%.5g x %.5g x %.5g%s",
-                         p.spec.name.c_str(), io::phase_kind_name(p.spec.kind),
-                         static_cast<long long>(p.steps), p.steps * d.dt, p.box_begin[0],
-                         p.box_begin[1], p.box_begin[2], p.box_end[0], p.box_end[1], p.box_end[2],
-                         extra.c_str()));
+    out.push_back(format(
+        "phase %-10s %-9s %9lld steps (t = %.6g), box %.5g x %.5g x %.5g -> "
+        "%.5g x %.5g x %.5g%s",
+        p.spec.name.c_str(), io::phase_kind_name(p.spec.kind), static_cast<long long>(p.steps), p.steps * d.dt,
+        p.box_begin[0], p.box_begin[1], p.box_begin[2], p.box_end[0], p.box_end[1], p.box_end[2], extra.c_str()));
   }
   out.push_back(format("total: %lld steps (at most; relax phases may end early), %.4g particle-steps",
                        static_cast<long long>(total), static_cast<double>(total) * totals_.count));
   return out;
 }
 
-
 void Simulation::start_report() const {
   for (const auto& line : describe()) log_info(line);
   if (progress_.from_checkpoint)
-      log_info(format("%s %s: %lld particles, %s, read in %.3f s", progress_.resuming ? "restart from" : "start from",
-                      progress_.resuming ? opt_.restart.c_str() : job_.particles.start_from.c_str(),
-                      static_cast<long long>(totals_.count),
-                      progress_.resuming ? format("phase %zu '%s' step %lld", progress_.resume_phase,
-                                         progress_.resume_phase < plan_.size() ? plan_[progress_.resume_phase].spec.name.c_str() : "(done)",
-                                         static_cast<long long>(progress_.resume_step)).c_str()
-                                : "the job's first phase",
-                      last_read_.seconds));
+    log_info(format(
+        "%s %s: %lld particles, %s, read in %.3f s", progress_.resuming ? "restart from" : "start from",
+        progress_.resuming ? opt_.restart.c_str() : job_.particles.start_from.c_str(),
+        static_cast<long long>(totals_.count),
+        progress_.resuming
+            ? format("phase %zu '%s' step %lld", progress_.resume_phase,
+                     progress_.resume_phase < plan_.size() ? plan_[progress_.resume_phase].spec.name.c_str() : "(done)",
+                     static_cast<long long>(progress_.resume_step))
+                  .c_str()
+            : "the job's first phase",
+        last_read_.seconds));
 }
 
 void Simulation::progress(size_t phase, std::int64_t k, std::int64_t steps, double tau, bool force) {
@@ -89,17 +90,19 @@ void Simulation::progress(size_t phase, std::int64_t k, std::int64_t steps, doub
   wall_last_progress_ = now;
   progress_step_ = engine_->step_count();
   const std::string tau_text = std::isnan(tau) ? std::string("   -  ") : format("%.4f", tau);
-  log_info(format("[%s] step %lld/%lld t = %.6g tau = %s | %.0f steps/s, %.3g particle-steps/s | "
-                  "ETA phase %s, run %s",
-                  plan_[phase].spec.name.c_str(), static_cast<long long>(k),
-                  static_cast<long long>(steps), engine_->time(), tau_text.c_str(), rate, rate * totals_.count,
-                  hms((steps - k) / rate).c_str(), hms((total_steps_planned_ - progress_.steps_done) / rate).c_str()));
+  log_info(
+      format("[%s] step %lld/%lld t = %.6g tau = %s | %.0f steps/s, %.3g particle-steps/s | "
+             "ETA phase %s, run %s",
+             plan_[phase].spec.name.c_str(), static_cast<long long>(k), static_cast<long long>(steps), engine_->time(),
+             tau_text.c_str(), rate, rate * totals_.count, hms((steps - k) / rate).c_str(),
+             hms((total_steps_planned_ - progress_.steps_done) / rate).c_str()));
 }
 
 void Simulation::final_report() {
   const double wall = wall_seconds() - wall_start_;
   std::vector<double> mx, mine;
-  for (int s = 0; s < static_cast<int>(Section::Count); ++s) mine.push_back(engine_->timers().get(static_cast<Section>(s)));
+  for (int s = 0; s < static_cast<int>(Section::Count); ++s)
+    mine.push_back(engine_->timers().get(static_cast<Section>(s)));
   mx = mine;
   comm_.max_inplace(mx);
   const std::int64_t ghosts = comm_.sum(static_cast<std::int64_t>(engine_->store().n_ghost()));
@@ -108,27 +111,33 @@ void Simulation::final_report() {
   const std::int64_t g = engine_->store().n_ghost();
   const std::int64_t gmin = -comm_.max(-g), gmax = comm_.max(g);
   const std::int64_t nbr = comm_.max(static_cast<std::int64_t>(engine_->decomposition().neighbor_ranks().size()));
-  const double fwd = static_cast<double>(engine_->halo().stats().bytes_forward) / std::max<double>(1.0, double(engine_->step_count()));
+  const double fwd =
+      static_cast<double>(engine_->halo().stats().bytes_forward) / std::max<double>(1.0, double(engine_->step_count()));
   const double fwd_max = comm_.max(fwd);
   struct rusage ru {};
   getrusage(RUSAGE_SELF, &ru);
   const std::int64_t rss = static_cast<std::int64_t>(ru.ru_maxrss) * 1024;  // Linux: kB
   const std::int64_t rss_max = comm_.max(rss), rss_sum = comm_.sum(rss);
   if (opt_.quiet) return;
-  log_info(format("halo: ghosts per rank %lld / %.0f / %lld (min / mean / max), up to %lld neighbor ranks, "
-                  "%.0f bytes sent per step by the busiest rank", static_cast<long long>(gmin),
-                  double(ghosts) / comm_.size(), static_cast<long long>(gmax), static_cast<long long>(nbr), fwd_max));
+  log_info(
+      format("halo: ghosts per rank %lld / %.0f / %lld (min / mean / max), up to %lld neighbor ranks, "
+             "%.0f bytes sent per step by the busiest rank",
+             static_cast<long long>(gmin), double(ghosts) / comm_.size(), static_cast<long long>(gmax),
+             static_cast<long long>(nbr), fwd_max));
   log_info(format("memory: max resident %.1f MB per rank (largest), %.1f MB in all, %.0f bytes per particle",
                   rss_max / 1e6, rss_sum / 1e6, double(rss_sum) / totals_.count));
   const std::int64_t steps = progress_.steps_done - steps_at_start_;  // by this process (a restart continues)
-  log_info(format("done: %lld steps in %.3f s wall, %.4g particle-steps/s (%.4g per rank), "
-                  "%lld rebuilds, %lld ghosts, max inertial number in deform phases %.3g",
-                  static_cast<long long>(steps), wall, steps * double(totals_.count) / wall,
-                  steps * double(totals_.count) / wall / comm_.size(),
-                  static_cast<long long>(engine_->rebuilds()), static_cast<long long>(ghosts), progress_.max_inertial));
-  log_info(format("pair list: %.3g entries per particle per step, %.1f %% of them touching "
-                  "(skin %.4g)", double(pairs) / std::max<double>(1.0, double(steps + 1)) / totals_.count,
-                  100.0 * touching / std::max<double>(1.0, double(pairs)), job_.neighbors.skin));
+  log_info(
+      format("done: %lld steps in %.3f s wall, %.4g particle-steps/s (%.4g per rank), "
+             "%lld rebuilds, %lld ghosts, max inertial number in deform phases %.3g",
+             static_cast<long long>(steps), wall, steps * double(totals_.count) / wall,
+             steps * double(totals_.count) / wall / comm_.size(), static_cast<long long>(engine_->rebuilds()),
+             static_cast<long long>(ghosts), progress_.max_inertial));
+  log_info(
+      format("pair list: %.3g entries per particle per step, %.1f %% of them touching "
+             "(skin %.4g)",
+             double(pairs) / std::max<double>(1.0, double(steps + 1)) / totals_.count,
+             100.0 * touching / std::max<double>(1.0, double(pairs)), job_.neighbors.skin));
   std::string line = "time (s, rank 0 / max over ranks):";
   for (int s = 0; s < static_cast<int>(Section::Count); ++s)
     line += format(" %s %.3f/%.3f", section_name(static_cast<Section>(s)), mine[s], mx[s]);

@@ -21,12 +21,14 @@ Simulation::Simulation(const Comm& comm, io::Job job, RunOptions options)
   totals_ = particle_totals(comm_, init.rows);
   derived_ = derive_physics(job_, totals_, opt_.force_general_kernel);
   if (progress_.resuming && progress_.checkpoint_dt != derived_.dt)
-    log_warn(format("restart with dt = %.17g, the checkpoint was written with dt = %.17g: the run "
-                    "continues, but not exactly as it would have", derived_.dt, progress_.checkpoint_dt));
+    log_warn(
+        format("restart with dt = %.17g, the checkpoint was written with dt = %.17g: the run "
+               "continues, but not exactly as it would have",
+               derived_.dt, progress_.checkpoint_dt));
   plan_ = plan_phases(job_, derived_, progress_, totals_.volume, init.box);
   const EngineConfig config = engine_config(job_, derived_);
-  auto decomposition = job_decomposition(job_, plan_, init.box, 2.0 * config.r_max + config.skin, comm_.rank(),
-                                         comm_.size());
+  auto decomposition =
+      job_decomposition(job_, plan_, init.box, 2.0 * config.r_max + config.skin, comm_.rank(), comm_.size());
   engine_ = std::make_unique<Engine>(comm_, config, std::move(decomposition), Box(init.box), Box(init.box_ref),
                                      std::move(init.rows), std::move(init.records),
                                      progress_.from_checkpoint ? EngineStart::Resume : EngineStart::Fresh);
@@ -58,8 +60,10 @@ void Simulation::inject_fault() {
   ParticleStore& s = engine_->store();
   for (Index i = 0; i < s.n_owned; ++i) {
     if (s.gid[i] != 0) continue;
-    if (force) s.f[i][1] = INFINITY;
-    else s.v[i][0] = NAN;
+    if (force)
+      s.f[i][1] = INFINITY;
+    else
+      s.v[i][0] = NAN;
     engine_->mark_non_finite();
   }
 }

@@ -69,11 +69,17 @@ Snapshot gather(const Engine& e) {
   std::vector<int> counts(static_cast<size_t>(P)), displs(static_cast<size_t>(P));
   MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, e.comm().raw());
   int total = 0;
-  for (int r = 0; r < P; ++r) { displs[r] = total; total += counts[r]; }
+  for (int r = 0; r < P; ++r) {
+    displs[r] = total;
+    total += counts[r];
+  }
   std::vector<int> all_ids(static_cast<size_t>(total));
   MPI_Allgatherv(ids.data(), n, MPI_INT, all_ids.data(), counts.data(), displs.data(), MPI_INT, e.comm().raw());
   std::vector<int> c9 = counts, d9 = displs;
-  for (int r = 0; r < P; ++r) { c9[r] *= 9; d9[r] *= 9; }
+  for (int r = 0; r < P; ++r) {
+    c9[r] *= 9;
+    d9[r] *= 9;
+  }
   std::vector<double> all(static_cast<size_t>(9 * total));
   MPI_Allgatherv(mine.data(), 9 * n, MPI_DOUBLE, all.data(), c9.data(), d9.data(), MPI_DOUBLE, e.comm().raw());
   Snapshot out;
@@ -97,7 +103,8 @@ std::vector<ParticleRow> lattice_rows(const Comm& comm, const Box& box, int n, d
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i) {
         const Vec3 v = speed * Vec3(rng.normal(), rng.normal(), rng.normal());
-        rows.push_back(row_at(box, static_cast<GlobalId>(rows.size()), a, Vec3((i + 0.5) * d, (j + 0.5) * d, (k + 0.5) * d), v));
+        rows.push_back(
+            row_at(box, static_cast<GlobalId>(rows.size()), a, Vec3((i + 0.5) * d, (j + 0.5) * d, (k + 0.5) * d), v));
       }
   return rows;
 }
@@ -155,8 +162,8 @@ TEST(Engine, LatticeFromRowsHasExactElasticEnergyAndVirial) {
   const Box box(Vec3(n * d, n * d, n * d));
   const double tc = contact::normal_timing(kLaw, kRho * sphere_volume(a), kRho * sphere_volume(a)).tc;
   const EngineConfig cfg = config_for(kLaw, tc / 50, 0.2, a);
-  Engine e(comm, cfg, grid(comm, {0, 0, 0}, box.lengths(), 2 * a + 0.2), box, box, lattice_rows(comm, box, n, a, d, 0.0),
-           {}, EngineStart::Fresh);
+  Engine e(comm, cfg, grid(comm, {0, 0, 0}, box.lengths(), 2 * a + 0.2), box, box,
+           lattice_rows(comm, box, n, a, d, 0.0), {}, EngineStart::Fresh);
   const ContactSums s = e.contact_sums();
   const double N = n * n * n;
   EXPECT_EQ(s.contacts, 3 * n * n * n);
@@ -186,8 +193,10 @@ TEST(Engine, SwitchingDecompositionKeepsTheTrajectoryBitwise) {
              EngineStart::Fresh);
     for (int k = 0; k < 60; ++k) {
       if (k == 25) {
-        if (do_switch) e.switch_decomposition(grid(comm, then, box.lengths(), rc));
-        else e.rebuild();
+        if (do_switch)
+          e.switch_decomposition(grid(comm, then, box.lengths(), rc));
+        else
+          e.rebuild();
       }
       e.step(box.lengths() * (1.0 - 1e-5 * k), false);
     }
@@ -215,8 +224,8 @@ TEST(Engine, FrozenOwnershipRefreshMatchesMigratingRebuild) {
   const Box box(Vec3(n * d, n * d, n * d));
   const double tc = contact::normal_timing(kLaw, kRho * sphere_volume(a), kRho * sphere_volume(a)).tc;
   const EngineConfig cfg = config_for(kLaw, tc / 50, 0.2, a);
-  Engine e(comm, cfg, grid(comm, {0, 0, 0}, box.lengths(), 2 * a + 0.2), box, box, lattice_rows(comm, box, n, a, d, 0.0),
-           {}, EngineStart::Fresh);
+  Engine e(comm, cfg, grid(comm, {0, 0, 0}, box.lengths(), 2 * a + 0.2), box, box,
+           lattice_rows(comm, box, n, a, d, 0.0), {}, EngineStart::Fresh);
   const std::vector<GlobalId> ids = e.owned_ids();
   std::vector<double> x = e.owned_positions();
   const double e0 = e.contact_sums().elastic_normal;

@@ -23,8 +23,8 @@ class Box {
   double to_length(int a) const { return to_len_[a]; }
   double to_fixed(int a) const { return to_fix_[a]; }
 
-  Vec3 position(const FixedPos& p) const;  // in [0, L)
-  FixedPos fixed(const Vec3& x) const;     // any x, wrapped into the box
+  Vec3 position(const FixedPos& p) const;                        // in [0, L)
+  FixedPos fixed(const Vec3& x) const;                           // any x, wrapped into the box
   Vec3 separation(const FixedPos& a, const FixedPos& b) const {  // minimum image of a - b
     return Vec3(fixed_separation(a.c[0], b.c[0], to_len_[0]), fixed_separation(a.c[1], b.c[1], to_len_[1]),
                 fixed_separation(a.c[2], b.c[2], to_len_[2]));

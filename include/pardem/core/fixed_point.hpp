@@ -31,9 +31,7 @@ inline std::uint64_t frac_to_fixed(double s) {
 inline double fixed_to_frac(std::uint64_t u) { return static_cast<double>(u) * kTwoPowMinus64; }
 
 // Signed minimum-image difference a - b in units of 2^-64 box lengths.
-inline std::int64_t fixed_delta(std::uint64_t a, std::uint64_t b) {
-  return static_cast<std::int64_t>(a - b);
-}
+inline std::int64_t fixed_delta(std::uint64_t a, std::uint64_t b) { return static_cast<std::int64_t>(a - b); }
 
 // The minimum image, once: the signed difference a - b of one coordinate as a length
 // (to_length = L / 2^64). Every distance in the engine is this.

@@ -53,16 +53,16 @@ struct StepVotes {
 // Sums over every touching contact of the last recorded evaluation, exact over all ranks (the
 // same bits on any rank count).
 struct ContactSums {
-  double elastic_normal = 0.0;     // sum kn delta^2 / 2
-  Mat3 virial = Mat3::Zero();      // sum f_c (x) d_c (force on the lower-key particle, branch)
+  double elastic_normal = 0.0;  // sum kn delta^2 / 2
+  Mat3 virial = Mat3::Zero();   // sum f_c (x) d_c (force on the lower-key particle, branch)
   std::int64_t contacts = 0;
 };
 
 // How the engine starts from its rows.
 enum class EngineStart {
-  Fresh,   // compute keys and rebuild references, then the forces of the state (t = 0)
-  Resume   // the rows carry keys, references and forces of their step (a checkpoint): keep them,
-           // so that the run continues bit for bit
+  Fresh,  // compute keys and rebuild references, then the forces of the state (t = 0)
+  Resume  // the rows carry keys, references and forces of their step (a checkpoint): keep them,
+          // so that the run continues bit for bit
 };
 
 class Engine {
@@ -70,9 +70,8 @@ class Engine {
   // Collective. `rows`: this rank's share of the particles (ids 0..N-1 over all ranks, on any
   // rank); `records`: contact histories (each on any rank, duplicates allowed). Both go to the
   // owners under `decomposition`; `box_ref` is the box of the rows' last rebuild (Resume).
-  Engine(const Comm& comm, const EngineConfig& config, std::unique_ptr<Decomposition> decomposition,
-         const Box& box, const Box& box_ref, std::vector<ParticleRow> rows,
-         std::vector<HistoryRecord> records, EngineStart start);
+  Engine(const Comm& comm, const EngineConfig& config, std::unique_ptr<Decomposition> decomposition, const Box& box,
+         const Box& box_ref, std::vector<ParticleRow> rows, std::vector<HistoryRecord> records, EngineStart start);
   ~Engine();
   Engine(const Engine&) = delete;
   Engine& operator=(const Engine&) = delete;
@@ -140,7 +139,10 @@ class Engine {
   std::int64_t total_particles() const { return total_particles_; }
   double time() const { return time_; }
   std::int64_t step_count() const { return step_; }
-  void set_clock(std::int64_t step, double time) { step_ = step; time_ = time; }
+  void set_clock(std::int64_t step, double time) {
+    step_ = step;
+    time_ = time;
+  }
   std::int64_t rebuilds() const { return rebuilds_; }
   std::int64_t work() const { return static_cast<std::int64_t>(list_.size()); }  // this rank's pair-list entries
   std::int64_t pairs_evaluated() const { return pairs_evaluated_; }

@@ -37,7 +37,7 @@ struct RunState {
   std::int64_t steps_done = 0, polar_index = 0;
   double last_polar_tau = NAN, max_inertial = 0, dt = 0;
   std::string job_text, job_overrides, job_file;  // the job file, and the --set overrides run with it
-  std::int64_t particles = 0, contacts = 0;  // totals in the file
+  std::int64_t particles = 0, contacts = 0;       // totals in the file
 };
 
 struct CheckpointIO {
@@ -49,14 +49,14 @@ struct CheckpointIO {
 // every contact once over all ranks (any order, a < b). Both are taken by value and freed as
 // soon as they are redistributed (move them in): the copies a checkpoint makes set a run's peak
 // memory.
-CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunState state,
-                              std::vector<ParticleRow> rows, std::vector<HistoryRecord> records);
+CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunState state, std::vector<ParticleRow> rows,
+                              std::vector<HistoryRecord> records);
 
 // Collective. Validates format, version, datasets, shapes and checksums (Error with status
 // kExitCheckpoint naming the file and the problem); each rank gets a contiguous block of the
 // rows (sorted by id) and of the records (sorted by id pair).
-CheckpointIO read_checkpoint(const Comm& comm, const std::string& path, RunState& state,
-                             std::vector<ParticleRow>& rows, std::vector<HistoryRecord>& records);
+CheckpointIO read_checkpoint(const Comm& comm, const std::string& path, RunState& state, std::vector<ParticleRow>& rows,
+                             std::vector<HistoryRecord>& records);
 
 // True if the file begins with the HDF5 signature.
 bool is_hdf5_file(const std::string& path);

@@ -18,21 +18,26 @@
 namespace pardem {
 
 struct PairList {
-  std::vector<Index> lo, hi;         // particle indices, key[lo] < key[hi]
-  std::vector<Vec3> xi;              // tangential spring, oriented lo -> hi
-  std::vector<std::uint8_t> state;   // ContactState bits of the last evaluation
+  std::vector<Index> lo, hi;        // particle indices, key[lo] < key[hi]
+  std::vector<Vec3> xi;             // tangential spring, oriented lo -> hi
+  std::vector<std::uint8_t> state;  // ContactState bits of the last evaluation
   size_t size() const { return lo.size(); }
-  void clear() { lo.clear(); hi.clear(); xi.clear(); state.clear(); }
+  void clear() {
+    lo.clear();
+    hi.clear();
+    xi.clear();
+    state.clear();
+  }
 };
 
 // Global cell grid: cells at least `cutoff` wide; each rank bins into the part of it that covers
 // its region plus the halo (the whole axis, periodically, when that is everything).
 struct CellGrid {
-  std::array<int, 3> ncell{0, 0, 0};      // global cells per axis
-  std::array<int, 3> start{0, 0, 0};      // first local cell (global index)
-  std::array<int, 3> nlocal{0, 0, 0};     // local cells per axis
+  std::array<int, 3> ncell{0, 0, 0};                  // global cells per axis
+  std::array<int, 3> start{0, 0, 0};                  // first local cell (global index)
+  std::array<int, 3> nlocal{0, 0, 0};                 // local cells per axis
   std::array<bool, 3> periodic{false, false, false};  // local range is the whole axis
-  std::vector<Index> cell_begin;          // CSR over local cells
+  std::vector<Index> cell_begin;                      // CSR over local cells
   std::vector<Index> members;
   int local_cell(const FixedPos& p) const;  // -1 if outside the local range
 };
@@ -46,15 +51,13 @@ std::uint64_t spatial_key(const FixedPos& p, GlobalId gid);
 
 // Builds the cell grid for particles spread over this rank's region [begin, begin + width) per
 // axis grown by `halo` (fractions of the box).
-void build_cells(const ParticleStore& s, const Box& box, double cutoff,
-                 const std::array<double, 3>& begin, const std::array<double, 3>& width,
-                 const std::array<double, 3>& halo, CellGrid& grid);
+void build_cells(const ParticleStore& s, const Box& box, double cutoff, const std::array<double, 3>& begin,
+                 const std::array<double, 3>& width, const std::array<double, 3>& halo, CellGrid& grid);
 
 // All pairs with |d| < a_i + a_j + skin and at least one owned member, in canonical order, with
 // their history looked up in `history` (sorted by sort_unique).
 void build_pair_list(const ParticleStore& s, const Box& box, const CellGrid& grid, double skin,
-                     const std::vector<HistoryRecord>& history, PairList& list,
-                     NeighborStats& stats);
+                     const std::vector<HistoryRecord>& history, PairList& list, NeighborStats& stats);
 
 // Entry k of the list as a record: canonical id pair a < b, spring oriented from a to b.
 HistoryRecord history_of(const PairList& list, const ParticleStore& s, size_t k);

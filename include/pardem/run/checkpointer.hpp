@@ -14,9 +14,9 @@
 namespace pardem {
 
 enum class CheckpointKind {
-  PhaseEnd,   // checkpoint-<phase>.h5
-  Periodic,   // checkpoint-step<012 digits>.h5 (the newest `keep` are kept)
-  Emergency   // checkpoint-emergency.h5 (the state when a blow-up was found)
+  PhaseEnd,  // checkpoint-<phase>.h5
+  Periodic,  // checkpoint-step<012 digits>.h5 (the newest `keep` are kept)
+  Emergency  // checkpoint-emergency.h5 (the state when a blow-up was found)
 };
 
 // The file name of a checkpoint in `dir`: `phase` names a phase-end checkpoint, `step` a
@@ -33,8 +33,8 @@ void restore_progress(const io::Job& job, const std::string& path, const io::Run
 class Checkpointer {
  public:
   // `dir`: the output directory; `enabled` false (tests): no file is ever written.
-  Checkpointer(const Comm& comm, const io::Job& job, std::string dir, bool enabled, bool quiet,
-               RunProgress& progress, Timers& timers);
+  Checkpointer(const Comm& comm, const io::Job& job, std::string dir, bool enabled, bool quiet, RunProgress& progress,
+               Timers& timers);
 
   // Collective: the state at the end of this step, to continue at (phase, phase_step).
   io::CheckpointIO write(const Engine& engine, const std::string& path, size_t phase, std::int64_t phase_step);

@@ -32,8 +32,7 @@ std::vector<double> timeseries_row(const RowData& r);
 class Outputs {
  public:
   // `enabled` false (tests): nothing is written. `progress` holds the polar counters.
-  Outputs(const Comm& comm, const io::Job& job, std::string dir, bool enabled, RunProgress& progress,
-          Timers& timers);
+  Outputs(const Comm& comm, const io::Job& job, std::string dir, bool enabled, RunProgress& progress, Timers& timers);
   ~Outputs();
 
   // Collective. Creates the output directory and opens the time series (a restart continues the
@@ -47,7 +46,7 @@ class Outputs {
   void row(const Engine& engine, size_t phase, double tau, const Vec3& rate, const Vec3& strain_reference,
            const GlobalQuantities& g);
   void polar(const Engine& engine, size_t phase, double tau, const PolarDistribution& p);
-  void snapshot(const Engine& engine, double tau);  // collective
+  void snapshot(const Engine& engine, double tau);                 // collective
   void particles(const Engine& engine, const std::string& phase);  // collective; if output.particle_files
 
   const io::TimeSeriesWriter* series() const { return series_.get(); }

@@ -38,16 +38,16 @@ struct RunProgress {
   size_t resume_phase = 0;
   std::int64_t resume_step = 0;
   double checkpoint_dt = 0.0;
-  size_t phase = 0;              // the phase being run (for an emergency checkpoint) ...
-  std::int64_t phase_step = 0;   // ... and its steps done at the start of the current step
-  Vec3 phase_box = Vec3::Ones(); // the box when the current phase began
+  size_t phase = 0;               // the phase being run (for an emergency checkpoint) ...
+  std::int64_t phase_step = 0;    // ... and its steps done at the start of the current step
+  Vec3 phase_box = Vec3::Ones();  // the box when the current phase began
   Vec3 strain_reference = Vec3::Ones();
-  bool has_reference = false;    // an element test has started (tau = 0 was passed)
+  bool has_reference = false;  // an element test has started (tau = 0 was passed)
   Vec3 strain_rate = Vec3::Zero();
   std::array<std::uint64_t, 4> rng{};
   std::int64_t steps_done = 0;
   int polar_index = 0;
-  double last_polar_tau = NAN;   // tau of the last polar output (no duplicate at a phase boundary)
+  double last_polar_tau = NAN;  // tau of the last polar output (no duplicate at a phase boundary)
   double max_inertial = 0.0;
 };
 

@@ -19,10 +19,10 @@
 namespace pardem {
 
 struct RunOptions {
-  std::string restart;           // a checkpoint to continue (--restart FILE)
-  std::string output_dir;        // empty: the job's
-  bool write_files = true;       // false: no time series (tests)
-  bool quiet = false;            // no progress or start-up report
+  std::string restart;      // a checkpoint to continue (--restart FILE)
+  std::string output_dir;   // empty: the job's
+  bool write_files = true;  // false: no time series (tests)
+  bool quiet = false;       // no progress or start-up report
   bool force_general_kernel = false;
 };
 
@@ -41,7 +41,7 @@ class Simulation {
   // Lower-level control, used by tests.
   void step(const Vec3& next_box, bool record);  // one time step; the box changes affinely
   void evaluate_forces(bool record) { engine_->evaluate_forces(record); }
-  GlobalQuantities measure() const;              // from the last recorded evaluation
+  GlobalQuantities measure() const;  // from the last recorded evaluation
   PolarDistribution measure_polar() const;
   std::vector<ParticleState> gather_state() const { return pardem::gather_state(*engine_); }
 
