@@ -1,6 +1,7 @@
 #include "pardem/forces/forces.hpp"
 
 #include "pardem/contact/batch.hpp"
+#include "pardem/core/components.hpp"
 
 #include <cmath>
 
@@ -18,13 +19,13 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::
   const size_t npairs = list.size();
   const Index* __restrict lo = list.lo.data();
   const Index* __restrict hi = list.hi.data();
-  const std::uint64_t* __restrict pos = &s.pos.data()->c[0];  // x, y, z per particle
+  const std::uint64_t* __restrict pos = components(s.pos);  // x, y, z per particle
   const double* __restrict rad = s.radius.data();
-  const double* __restrict vp = s.vp.data()->data();
-  const double* __restrict vh = s.vh.data()->data();
-  const double* __restrict wp = s.wp.data()->data();
-  const double* __restrict wh = s.wh.data()->data();
-  double* __restrict xi = list.xi.data()->data();
+  const double* __restrict vp = components(s.vp);
+  const double* __restrict vh = components(s.vh);
+  const double* __restrict wp = components(s.wp);
+  const double* __restrict wh = components(s.wh);
+  double* __restrict xi = components(list.xi);
   std::uint8_t* __restrict state = list.state.data();
   const double lx = box.to_length(0), ly = box.to_length(1), lz = box.to_length(2);
   double worst = report.max_overlap_ratio;
@@ -35,8 +36,8 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::
   size_t slot[kBatch];
 
   int nb = 0;
-  double* __restrict force = s.f.data()->data();
-  double* __restrict torque = s.t.data()->data();
+  double* __restrict force = components(s.f);
+  double* __restrict torque = components(s.t);
   // Law on the batch's lanes, then the results to the particles in list order.
   auto flush = [&]() {
     touching += nb;

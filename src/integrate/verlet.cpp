@@ -1,5 +1,7 @@
 #include "pardem/integrate/verlet.hpp"
 
+#include "pardem/core/components.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -13,13 +15,13 @@ void kick_drift(ParticleStore& s, const Box& box, const Box& box_next, double dt
   const double sx = box.to_fixed(0), sy = box.to_fixed(1), sz = box.to_fixed(2);
   const double nx = box_next.to_length(0), ny = box_next.to_length(1), nz = box_next.to_length(2);
   const Index n = s.n_owned;
-  double* __restrict v = s.v.data()->data();
-  double* __restrict vh = s.vh.data()->data();
-  double* __restrict vp = s.vp.data()->data();
-  const double* __restrict f = s.f.data()->data();
+  double* __restrict v = components(s.v);
+  double* __restrict vh = components(s.vh);
+  double* __restrict vp = components(s.vp);
+  const double* __restrict f = components(s.f);
   const double* __restrict im = s.inv_mass.data();
-  std::uint64_t* __restrict pos = &s.pos.data()->c[0];
-  const std::uint64_t* __restrict ref = &s.pos_ref.data()->c[0];
+  std::uint64_t* __restrict pos = components(s.pos);
+  const std::uint64_t* __restrict ref = components(s.pos_ref);
   const double scale[3] = {sx, sy, sz}, len[3] = {nx, ny, nz};
   double max2 = 0.0, disp2 = 0.0;
   for (Index i = 0; i < n; ++i) {

@@ -106,6 +106,7 @@ struct ParticleStore {
     });
   }
   void unpack_range(Index begin, Index count, unsigned groups, const char* src) {
+    if (count == 0) return;  // src may be null, and &field[begin] past the end
     visit([&](auto& field, unsigned g) {
       if (!(g & groups)) return;
       using T = std::remove_reference_t<decltype(field[0])>;
