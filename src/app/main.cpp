@@ -1,4 +1,4 @@
-// pardem-mpi JOB [--output DIR] [--set key.path=value ...] [--check]
+// pardem-mpi JOB [--output DIR] [--set key.path=value ...] [--restart FILE|latest] [--overwrite] [--check]
 #include <mpi.h>
 
 #include <cstdio>
@@ -14,7 +14,8 @@
 namespace {
 
 const char* kUsage =
-    "usage: pardem-mpi JOB [--output DIR] [--set key.path=value ...] [--restart FILE] [--check]\n"
+    "usage: pardem-mpi JOB [--output DIR] [--set key.path=value ...] [--restart FILE|latest] [--overwrite]\n"
+    "                  [--check]\n"
     "\n"
     "Runs the DEM job described by the TOML file JOB on the ranks of mpirun, e.g.\n"
     "  mpirun -np 2 pardem-mpi jobs/uniaxial.toml\n"
@@ -25,20 +26,25 @@ const char* kUsage =
     "                       --set contact.mu=0.01 --set phase.load.period=2000\n"
     "                       --set job.name=test --set output.polar_tau=[0,0.5]\n"
     "  --restart FILE       continue the run of JOB from its checkpoint FILE (any rank count);\n"
-    "                       the time series in the output directory is continued\n"
+    "                       the time series in the output directory is continued; 'latest':\n"
+    "                       the newest complete checkpoint of the output directory's run\n"
+    "  --overwrite          a fresh run may replace the outputs of another run in the output\n"
+    "                       directory (they are removed first); without it the run refuses\n"
     "  --check              validate the job, print the derived quantities (N, box, tc, e_n,\n"
     "                       dt, steps per phase, decomposition for this rank count) and exit\n"
     "  --help               this text;  --version  the version\n"
     "\n"
     "exit status: 0 done, 1 runtime error, 2 bad job file or command line (nothing written),\n"
     "3 numerical blow-up (diagnosis printed), 4 unreadable particle/checkpoint file,\n"
+    "5 output directory in use by another run (lock) or holding another run's outputs,\n"
+    "6 an output could not be written (disk full, I/O error; the previous checkpoint is kept),\n"
     "75 stopped by SIGTERM/SIGUSR1 after writing a checkpoint (continue with --restart).\n"
     "Job keys: docs/job-file.md. Output files: docs/output-files.md.\n";
 
 struct Args {
   std::string job, output, restart;
   std::vector<std::string> sets;
-  bool check = false, help = false, version = false;
+  bool check = false, help = false, version = false, overwrite = false;
 };
 
 Args parse(int argc, char** argv) {
@@ -49,18 +55,32 @@ Args parse(int argc, char** argv) {
       if (i + 1 >= argc) throw pardem::JobError(std::string("command line: ") + opt + " needs a value");
       return argv[++i];
     };
-    if (s == "--help" || s == "-h") a.help = true;
-    else if (s == "--version") a.version = true;
-    else if (s == "--check") a.check = true;
-    else if (s == "--output") a.output = value("--output");
-    else if (s == "--set") a.sets.push_back(value("--set"));
-    else if (s == "--restart") a.restart = value("--restart");
-    else if (s.rfind("--restart=", 0) == 0) a.restart = s.substr(10);
-    else if (s.rfind("--set=", 0) == 0) a.sets.push_back(s.substr(6));
-    else if (s.rfind("--output=", 0) == 0) a.output = s.substr(9);
-    else if (s.rfind("-", 0) == 0) throw pardem::JobError("command line: unknown option '" + s + "' (see --help)");
-    else if (a.job.empty()) a.job = s;
-    else throw pardem::JobError("command line: more than one job file ('" + a.job + "', '" + s + "')");
+    if (s == "--help" || s == "-h")
+      a.help = true;
+    else if (s == "--version")
+      a.version = true;
+    else if (s == "--check")
+      a.check = true;
+    else if (s == "--overwrite")
+      a.overwrite = true;
+    else if (s == "--output")
+      a.output = value("--output");
+    else if (s == "--set")
+      a.sets.push_back(value("--set"));
+    else if (s == "--restart")
+      a.restart = value("--restart");
+    else if (s.rfind("--restart=", 0) == 0)
+      a.restart = s.substr(10);
+    else if (s.rfind("--set=", 0) == 0)
+      a.sets.push_back(s.substr(6));
+    else if (s.rfind("--output=", 0) == 0)
+      a.output = s.substr(9);
+    else if (s.rfind("-", 0) == 0)
+      throw pardem::JobError("command line: unknown option '" + s + "' (see --help)");
+    else if (a.job.empty())
+      a.job = s;
+    else
+      throw pardem::JobError("command line: more than one job file ('" + a.job + "', '" + s + "')");
   }
   if (!a.help && !a.version && a.job.empty()) throw pardem::JobError("command line: no job file given (see --help)");
   return a;
@@ -84,6 +104,8 @@ int main(int argc, char** argv) {
       pardem::RunOptions opt;
       opt.output_dir = args.output;
       opt.restart = args.restart;
+      opt.claim_folder = !args.check;
+      opt.overwrite = args.overwrite;
       pardem::Simulation sim(comm, std::move(job), opt);
       if (args.check) {
         for (const auto& line : sim.describe()) pardem::log_info(line);

@@ -2,6 +2,9 @@
 #include "pardem/io/checkpoint.hpp"
 
 #include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 
 #include <algorithm>
 #include <chrono>
@@ -10,6 +13,7 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "checkpoint_guard.hpp"
 #include "hdf5_util.hpp"
 #include "pardem/core/error.hpp"
 #include "pardem/core/log.hpp"
@@ -214,14 +218,19 @@ CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunStat
   state.particles = N;
   state.contacts = M;
   const std::string tmp = path + ".tmp";
+  check_space(comm, path, static_cast<double>(N * row_bytes() + M * kContactBytes) * 1.05 + 65536);
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // our messages, not HDF5's error stack
+  errno = 0;
+  Handle file;
   try {
-    Handle file = h5::create_parallel(comm, tmp);
+    file = h5::create_parallel(comm, tmp);
     h5::write_attribute(file.get(), "format", std::string(kCheckpointFormat));
     h5::write_attribute(file.get(), "format_version", kCheckpointVersion);
     h5::write_attribute(file.get(), "created_by", std::string("pardem-mpi ") + PARDEM_VERSION);
     h5::write_attribute(file.get(), "job_file", state.job_file);
     h5::write_attribute(file.get(), "job_text", state.job_text);
     h5::write_attribute(file.get(), "job_overrides", state.job_overrides);
+    h5::write_attribute(file.get(), "run_id", state.run_id);
     h5::write_attribute(file.get(), "ranks", static_cast<std::int64_t>(P));
     {
       Handle g = h5::create_group(file.get(), "state");
@@ -242,8 +251,20 @@ CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunStat
                    "tangential spring xi, oriented from a to b");
     h5::write_rows(comm, gc.get(), "state", H5T_NATIVE_UINT8, 1, M, 1, cc.offset, cc.count, cc.state.data(),
                    "contact state bits: 1 touching, 2 sliding");
+    gc.reset();
+    // The metadata is written at the flush: it fails, too, on a full disk.
+    const bool flushed = H5Fflush(file.get(), H5F_SCOPE_LOCAL) >= 0;
+    const std::string why = flushed ? "" : h5::error_text();
+    if (comm.any(!flushed)) throw std::runtime_error("cannot flush the file" + (why.empty() ? "" : ": " + why));
+    file.reset();
   } catch (const std::runtime_error& e) {
-    throw Error("checkpoint " + path + ": " + e.what());
+    // A file whose close fails is left half-closed inside HDF5, which crashes when it closes it
+    // again at MPI_Finalize: free the space first (truncate the temporary file), then close.
+    const int err = errno;
+    if (me == 0 && file.valid()) (void)!truncate(tmp.c_str(), 0);
+    comm.barrier();
+    file.reset();
+    write_failed(comm, path, tmp, e.what(), err);
   }
   comm.barrier();  // every rank has closed the file
   pause_before_rename(path, tmp, me);
@@ -279,6 +300,7 @@ CheckpointIO read_checkpoint(const Comm& comm, const std::string& path, RunState
     state.job_text = h5::read_string_attribute(file.get(), "job_text");
     state.job_overrides = h5::read_string_attribute(file.get(), "job_overrides");
     state.job_file = h5::read_string_attribute(file.get(), "job_file");
+    state.run_id = h5::has_attribute(file.get(), "run_id") ? h5::read_string_attribute(file.get(), "run_id") : "";
     if (H5Lexists(file.get(), "state", H5P_DEFAULT) <= 0) throw std::runtime_error("group 'state' is missing");
     {
       Handle g(H5Gopen2(file.get(), "state", H5P_DEFAULT), H5Gclose);

@@ -28,8 +28,7 @@ std::uint64_t row_hash(std::uint64_t row, const unsigned char* p, size_t n) {
   return h;
 }
 
-std::uint64_t checksum(const Comm& comm, std::int64_t offset, std::int64_t count, size_t row_bytes,
-                       const void* data) {
+std::uint64_t checksum(const Comm& comm, std::int64_t offset, std::int64_t count, size_t row_bytes, const void* data) {
   std::uint64_t sum = 0;
   const unsigned char* p = static_cast<const unsigned char*>(data);
   for (std::int64_t r = 0; r < count; ++r)
@@ -71,7 +70,18 @@ void read_numeric(hid_t obj, const char* name, hid_t type, void* out, int n) {
   check(H5Aread(a.get(), type, out), std::string("cannot read attribute ") + name);
 }
 
+herr_t innermost(unsigned, const H5E_error2_t* e, void* out) {
+  if (e->desc && *e->desc) *static_cast<std::string*>(out) = e->desc;
+  return 0;
+}
+
 }  // namespace
+
+std::string error_text() {
+  std::string s;
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, innermost, &s);
+  return s;
+}
 
 Handle create_parallel(const Comm& comm, const std::string& path) {
   Handle p = fapl(comm);
@@ -157,14 +167,15 @@ void read_attribute_u64(hid_t obj, const char* name, std::uint64_t* values, int 
 }
 
 std::uint64_t write_rows(const Comm& comm, hid_t parent, const char* name, hid_t type, size_t elem_size,
-                         std::int64_t total, int width, std::int64_t offset, std::int64_t count,
-                         const void* data, const char* description) {
+                         std::int64_t total, int width, std::int64_t offset, std::int64_t count, const void* data,
+                         const char* description) {
   const int rank = width == 1 ? 1 : 2;
   hsize_t dims[2] = {static_cast<hsize_t>(total), static_cast<hsize_t>(width)};
   Handle fspace(H5Screate_simple(rank, dims, nullptr), H5Sclose);
   Handle d(H5Dcreate2(parent, name, type, fspace.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
   if (!d.valid()) throw std::runtime_error(std::string("cannot create dataset ") + name);
-  hsize_t start[2] = {static_cast<hsize_t>(offset), 0}, cnt[2] = {static_cast<hsize_t>(count), static_cast<hsize_t>(width)};
+  hsize_t start[2] = {static_cast<hsize_t>(offset), 0},
+          cnt[2] = {static_cast<hsize_t>(count), static_cast<hsize_t>(width)};
   Handle mspace(H5Screate_simple(rank, cnt, nullptr), H5Sclose);
   if (count > 0) {
     H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, start, nullptr, cnt, nullptr);
@@ -173,17 +184,22 @@ std::uint64_t write_rows(const Comm& comm, hid_t parent, const char* name, hid_t
     H5Sselect_none(mspace.get());
   }
   Handle x = collective();
-  if (total > 0)  // (HDF5 cannot transfer to a zero-size dataset; the same on every rank)
-    check(H5Dwrite(d.get(), type, mspace.get(), fspace.get(), x.get(), data), std::string("cannot write ") + name);
+  // (HDF5 cannot transfer to a zero-size dataset; the same on every rank.) A full disk may fail
+  // the write on one rank only: agree before anyone throws (or the others would hang).
+  const bool failed = total > 0 && H5Dwrite(d.get(), type, mspace.get(), fspace.get(), x.get(), data) < 0;
+  const std::string why = failed ? error_text() : "";
+  if (comm.any(failed))
+    throw std::runtime_error(std::string("cannot write dataset '") + name + "'" + (why.empty() ? "" : ": " + why));
   const std::uint64_t sum = checksum(comm, offset, count, elem_size * static_cast<size_t>(width), data);
   write_attribute_u64(d.get(), "checksum", &sum, 1);
   write_attribute(d.get(), "description", std::string(description));
   return sum;
 }
 
-void read_rows(const Comm& comm, hid_t parent, const char* name, hid_t type, size_t elem_size,
-               std::int64_t total, int width, std::int64_t offset, std::int64_t count, void* data) {
-  if (H5Lexists(parent, name, H5P_DEFAULT) <= 0) throw std::runtime_error(std::string("dataset '") + name + "' is missing");
+void read_rows(const Comm& comm, hid_t parent, const char* name, hid_t type, size_t elem_size, std::int64_t total,
+               int width, std::int64_t offset, std::int64_t count, void* data) {
+  if (H5Lexists(parent, name, H5P_DEFAULT) <= 0)
+    throw std::runtime_error(std::string("dataset '") + name + "' is missing");
   Handle d(H5Dopen2(parent, name, H5P_DEFAULT), H5Dclose);
   if (!d.valid()) throw std::runtime_error(std::string("cannot open dataset '") + name + "'");
   Handle fspace(H5Dget_space(d.get()), H5Sclose);
@@ -195,7 +211,8 @@ void read_rows(const Comm& comm, hid_t parent, const char* name, hid_t type, siz
                              (rank == 2 ? ", " + std::to_string(dims[1]) : std::string()) + "), expected (" +
                              std::to_string(total) + (rank == 2 ? ", " + std::to_string(width) : std::string()) + ")");
   }
-  hsize_t start[2] = {static_cast<hsize_t>(offset), 0}, cnt[2] = {static_cast<hsize_t>(count), static_cast<hsize_t>(width)};
+  hsize_t start[2] = {static_cast<hsize_t>(offset), 0},
+          cnt[2] = {static_cast<hsize_t>(count), static_cast<hsize_t>(width)};
   Handle mspace(H5Screate_simple(rank, cnt, nullptr), H5Sclose);
   if (count > 0) {
     H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, start, nullptr, cnt, nullptr);
@@ -212,7 +229,8 @@ void read_rows(const Comm& comm, hid_t parent, const char* name, hid_t type, siz
   read_attribute_u64(d.get(), "checksum", &stored, 1);
   const std::uint64_t sum = checksum(comm, offset, count, elem_size * static_cast<size_t>(width), data);
   if (sum != stored)
-    throw std::runtime_error(std::string("dataset '") + name + "' does not match its checksum (the file was changed or damaged)");
+    throw std::runtime_error(std::string("dataset '") + name +
+                             "' does not match its checksum (the file was changed or damaged)");
 }
 
 }  // namespace pardem::io::h5

@@ -33,6 +33,12 @@ class Handle {
     if (id_ >= 0 && close_) close_(id_);
     id_ = -1;
   }
+  // Closes now and returns the status (a file's close flushes its metadata: it can fail).
+  herr_t close() {
+    const herr_t e = id_ >= 0 && close_ ? close_(id_) : 0;
+    id_ = -1;
+    return e;
+  }
   hid_t get() const { return id_; }
   bool valid() const { return id_ >= 0; }
 
@@ -59,14 +65,18 @@ std::int64_t read_int_attribute(hid_t obj, const char* name);
 void read_attribute(hid_t obj, const char* name, double* values, int n);
 void read_attribute_u64(hid_t obj, const char* name, std::uint64_t* values, int n);
 
+// The innermost message of the current HDF5 error stack ("" if none): what failed, in HDF5's
+// words (e.g. the MPI-IO error of a full disk), without printing the stack.
+std::string error_text();
+
 // Collective write of a dataset of `total` rows of `width` elements, this rank's rows starting at
 // `offset`. Returns the dataset's checksum (the same on every rank), stored as its attribute.
 std::uint64_t write_rows(const Comm& comm, hid_t parent, const char* name, hid_t type, size_t elem_size,
-                         std::int64_t total, int width, std::int64_t offset, std::int64_t count,
-                         const void* data, const char* description);
+                         std::int64_t total, int width, std::int64_t offset, std::int64_t count, const void* data,
+                         const char* description);
 // Collective read of rows [offset, offset + count); checks the shape (total, width) and the
 // checksum; throws std::runtime_error with the reason.
-void read_rows(const Comm& comm, hid_t parent, const char* name, hid_t type, size_t elem_size,
-               std::int64_t total, int width, std::int64_t offset, std::int64_t count, void* data);
+void read_rows(const Comm& comm, hid_t parent, const char* name, hid_t type, size_t elem_size, std::int64_t total,
+               int width, std::int64_t offset, std::int64_t count, void* data);
 
 }  // namespace pardem::io::h5

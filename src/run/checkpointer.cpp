@@ -43,6 +43,7 @@ void restore_progress(const io::Job& job, const std::string& path, const io::Run
   progress.rng = st.rng;
   progress.from_checkpoint = true;
   if (!restart) return;
+  progress.run_id = st.run_id;
   if (st.phase < static_cast<std::int64_t>(job.phases.size()) &&
       job.phases[static_cast<size_t>(st.phase)].name != st.phase_name) {
     throw JobError(
@@ -106,6 +107,7 @@ io::CheckpointIO Checkpointer::write(const Engine& engine, const std::string& pa
   st.job_text = job_.text;
   st.job_overrides = overrides_text(job_);
   st.job_file = job_.file;
+  st.run_id = progress_.run_id;
   last_write_ = io::write_checkpoint(comm_, path, st, engine.owned_rows(), engine.owned_contacts());
   last_checkpoint_ = path;
   wall_last_checkpoint_ = wall_seconds();

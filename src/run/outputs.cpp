@@ -32,6 +32,7 @@ void Outputs::open(bool resuming, std::int64_t step, double dt, double tc_min) {
       series_->write_attribute("job_text", job_.text);
       series_->write_attribute("job_overrides", overrides_text(job_));
       series_->write_attribute("job_file", job_.file);
+      series_->write_attribute("run_id", progress_.run_id);
       series_->write_attribute("version", PARDEM_VERSION);
       series_->write_attribute("dt", dt);
       series_->write_attribute("tc_min", tc_min);

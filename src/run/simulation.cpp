@@ -16,6 +16,8 @@ Simulation::Simulation(const Comm& comm, io::Job job, RunOptions options)
   wall_start_ = wall_last_progress_ = wall_seconds();
   std::int64_t step = 0;
   double time = 0.0;
+  if (opt_.restart == "latest")
+    opt_.restart = latest_checkpoint(comm_, output_dir(), recorded_run_id(comm_, output_dir()));
   InitialState init = initial_state(comm_, job_, opt_.restart, progress_, step, time);
   last_read_ = init.read;
   totals_ = particle_totals(comm_, init.rows);
@@ -26,6 +28,11 @@ Simulation::Simulation(const Comm& comm, io::Job job, RunOptions options)
                "continues, but not exactly as it would have",
                derived_.dt, progress_.checkpoint_dt));
   plan_ = plan_phases(job_, derived_, progress_, totals_.volume, init.box);
+  // The job is valid: the folder is created, locked and claimed only now (a bad job writes nothing).
+  if (opt_.claim_folder) {
+    folder_ = std::make_unique<OutputFolder>(comm_, output_dir());
+    progress_.run_id = folder_->claim(opt_.restart, progress_.run_id, opt_.overwrite);
+  }
   const EngineConfig config = engine_config(job_, derived_);
   auto decomposition =
       job_decomposition(job_, plan_, init.box, 2.0 * config.r_max + config.skin, comm_.rank(), comm_.size());

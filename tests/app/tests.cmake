@@ -7,3 +7,6 @@ set_tests_properties(app_quick_job PROPERTIES TIMEOUT 600 PROCESSORS 2)
 add_test(NAME app_checkpoint_files COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/app/test_checkpoint_files.py
          $<TARGET_FILE:pardem-mpi> ${CMAKE_CURRENT_BINARY_DIR}/scratch-checkpoint)
 set_tests_properties(app_checkpoint_files PROPERTIES TIMEOUT 900 PROCESSORS 2)
+add_test(NAME app_output_folder COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/app/test_output_folder.py
+         $<TARGET_FILE:pardem-mpi> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/scratch-output-folder)
+set_tests_properties(app_output_folder PROPERTIES TIMEOUT 900 PROCESSORS 2)

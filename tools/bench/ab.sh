@@ -13,6 +13,7 @@ trap 'rm -rf "$out"' EXIT
 cd "$(dirname "$job")"
 for r in $(seq "$repeats"); do
   for bin in "$a" "$b"; do
+    rm -rf "$out/run"  # (a run refuses a folder with another run's outputs)
     log=$(mpirun -np "$ranks" "$bin" "$job" --output "$out/run" 2>&1)
     total=$(grep -o "in [0-9.]* s wall" <<<"$log" | awk '{print $2}')
     pair=$(grep -o "pair [0-9.]*/" <<<"$log" | head -1 | tr -d / | awk '{print $2}')

@@ -111,6 +111,10 @@ def run_part(cfg, series, seeds, ranks, binary, nice):
             ckpt = newest_checkpoint(out)
             if ckpt:
                 cmd += ["--restart", ckpt]
+            else:  # a start stopped before its first checkpoint: nothing to continue (pardem-mpi refuses a folder with outputs)
+                for name in ("run-id", "timeseries.h5"):
+                    if os.path.exists(os.path.join(out, name)):
+                        os.remove(os.path.join(out, name))
             os.makedirs(out, exist_ok=True)
             print("[%s seed %d] %s" % (series, seed, "resuming from " + os.path.basename(ckpt) if ckpt else "starting"), flush=True)
             t0 = time.time()

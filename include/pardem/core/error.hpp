@@ -11,13 +11,14 @@ enum ExitStatus : int {
   kExitUsage = 2,        // bad command line or job file: nothing was written
   kExitNumerical = 3,    // numerical blow-up detected: diagnosis printed
   kExitCheckpoint = 4,   // unreadable, foreign or corrupt checkpoint / particle file
+  kExitFolder = 5,       // output directory locked by another run, or holding another run's outputs
+  kExitWrite = 6,        // an output could not be written (disk full, I/O error): previous checkpoint kept
   kExitInterrupted = 75  // stopped by SIGTERM/SIGUSR1 after writing a checkpoint (EX_TEMPFAIL)
 };
 
 class Error : public std::runtime_error {
  public:
-  explicit Error(const std::string& what, int status = kExitRuntime)
-      : std::runtime_error(what), status_(status) {}
+  explicit Error(const std::string& what, int status = kExitRuntime) : std::runtime_error(what), status_(status) {}
   int status() const { return status_; }
 
  private:

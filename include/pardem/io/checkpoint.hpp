@@ -37,6 +37,7 @@ struct RunState {
   std::int64_t steps_done = 0, polar_index = 0;
   double last_polar_tau = NAN, max_inertial = 0, dt = 0;
   std::string job_text, job_overrides, job_file;  // the job file, and the --set overrides run with it
+  std::string run_id;                             // the run that wrote it ("" before run ids)
   std::int64_t particles = 0, contacts = 0;       // totals in the file
 };
 
@@ -45,7 +46,11 @@ struct CheckpointIO {
   std::int64_t bytes = 0;
 };
 
-// Collective. `rows`: this rank's particles (ids 0..N-1 over all ranks, any order); `records`:
+// Collective. Before writing, rank 0 compares the estimated size with the free space of the
+// file system (a collective HDF5 write that runs out of space on one rank only can hang);
+// errors (disk full, I/O) throw Error(kExitWrite) naming the file and the reason, on every
+// rank, after the temporary file is removed: the previous checkpoint is untouched.
+// `rows`: this rank's particles (ids 0..N-1 over all ranks, any order); `records`:
 // every contact once over all ranks (any order, a < b). Both are taken by value and freed as
 // soon as they are redistributed (move them in): the copies a checkpoint makes set a run's peak
 // memory.
@@ -57,6 +62,14 @@ CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunStat
 // rows (sorted by id) and of the records (sorted by id pair).
 CheckpointIO read_checkpoint(const Comm& comm, const std::string& path, RunState& state, std::vector<ParticleRow>& rows,
                              std::vector<HistoryRecord>& records);
+
+// What rank 0 needs to order the checkpoints of a folder without reading them (serial, no
+// checksums): false if the file cannot be opened as a pardem-mpi checkpoint.
+struct CheckpointHeader {
+  std::int64_t step = 0;
+  std::string run_id;
+};
+bool read_checkpoint_header(const std::string& path, CheckpointHeader& header);
 
 // True if the file begins with the HDF5 signature.
 bool is_hdf5_file(const std::string& path);

@@ -49,6 +49,7 @@ struct RunProgress {
   int polar_index = 0;
   double last_polar_tau = NAN;  // tau of the last polar output (no duplicate at a phase boundary)
   double max_inertial = 0.0;
+  std::string run_id;  // written into checkpoints and the time series (run/output_folder.hpp)
 };
 
 // Global sizes of the particles (exact sums: the plan must not depend on the rank count).

@@ -13,6 +13,7 @@
 #include "pardem/io/job.hpp"
 #include "pardem/parallel/comm.hpp"
 #include "pardem/run/checkpointer.hpp"
+#include "pardem/run/output_folder.hpp"
 #include "pardem/run/outputs.hpp"
 #include "pardem/run/plan.hpp"
 
@@ -24,6 +25,8 @@ struct RunOptions {
   bool write_files = true;  // false: no time series (tests)
   bool quiet = false;       // no progress or start-up report
   bool force_general_kernel = false;
+  bool claim_folder = false;  // lock the output directory, check and record its run (a real run)
+  bool overwrite = false;     // --overwrite: a fresh run may replace another run's outputs
 };
 
 class Simulation {
@@ -75,6 +78,7 @@ class Simulation {
   const Comm& comm_;
   io::Job job_;
   RunOptions opt_;
+  std::unique_ptr<OutputFolder> folder_;  // (declared before the rest: released last)
   RunProgress progress_;
   Derived derived_;
   ParticleTotals totals_;
