@@ -12,6 +12,7 @@ CLI (tools/pardem-summary): ``tools/pardem-summary RUN_DIR [...] [--json]``.
 import argparse
 import json
 import math
+import os
 import sys
 
 import numpy as np
@@ -120,12 +121,31 @@ def format_summary(s):
     return "\n".join(out)
 
 
+def expand_runs(dirs):
+    """Run folders: a folder without a time series but with task folders (a job array of
+    tools/pardem-submit, <key>=<value>/) stands for its tasks, in the order of their values."""
+    out = []
+    for d in dirs:
+        tasks = [os.path.join(d, n) for n in os.listdir(d) if "=" in n and os.path.isdir(os.path.join(d, n))] \
+            if os.path.isdir(d) and not os.path.exists(os.path.join(d, "timeseries.h5")) else []
+
+        def value(p):
+            v = os.path.basename(p).split("=", 1)[1]
+            try:
+                return (0, float(v), v)
+            except ValueError:
+                return (1, 0.0, v)
+        out += sorted(tasks, key=value) if tasks else [d]
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="pardem-summary", description="Key numbers of pardem-mpi runs.")
-    ap.add_argument("runs", nargs="+", metavar="RUN_DIR")
+    ap.add_argument("runs", nargs="+", metavar="RUN_DIR",
+                    help="a run's output directory, or a job array's (its <key>=<value>/ task folders)")
     ap.add_argument("--json", action="store_true", help="print a JSON list, one object per run")
     args = ap.parse_args(argv)
-    summaries = [summarize(r) for r in args.runs]
+    summaries = [summarize(r) for r in expand_runs(args.runs)]
     if args.json:
         print(json.dumps(summaries, indent=1))
     else:
