@@ -222,6 +222,7 @@ print("chain: jobs %s, ranks 2, 2, 3; restarts at steps %s; segment lines:" %
       (segments, [int(s.group(1)) if s else None for s in starts]))
 for l in logs:
     print("  " + " | ".join(x for x in l.splitlines() if x.startswith("pardem.sbatch: job") or "stopped by signal" in x or x.startswith("done:")))
+print("chain segments (Slurm RunTime): %s" % ", ".join("job %s %s" % (j, job_field(j, "RunTime")) for j in segments))
 print("chain wall time %.1f s (submission to done, 3 jobs) against %.1f s uninterrupted" % (chain_wall, ref_wall))
 check(starts[0] is None and starts[1] is not None and starts[2] is not None and int(starts[1].group(1)) < int(starts[2].group(1)),
       "link 1 fresh, links 2 and 3 continue from later checkpoints")
