@@ -35,6 +35,8 @@ const char* errno_name(int e) {
   }
 }
 
+}  // namespace
+
 // Free bytes for an unprivileged writer in the directory of `path` (-1 if unknown).
 double free_bytes(const std::string& path) {
   const size_t slash = path.find_last_of('/');
@@ -46,8 +48,6 @@ double free_bytes(const std::string& path) {
 
 // Rank 0 decides whether the estimated file fits (test hook PARDEM_TEST_NO_SPACE_CHECK=1 skips
 // this, to exercise the failure of a real write).
-}  // namespace
-
 void check_space(const Comm& comm, const std::string& path, double need) {
   double avail = -1;
   if (comm.root() && !std::getenv("PARDEM_TEST_NO_SPACE_CHECK")) avail = free_bytes(path);

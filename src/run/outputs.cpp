@@ -2,9 +2,12 @@
 #include "pardem/run/outputs.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 
 #include "pardem/core/error.hpp"
+#include "pardem/core/log.hpp"
+#include "pardem/io/checkpoint.hpp"
 #include "pardem/io/particle_file.hpp"
 #include "pardem/io/snapshot.hpp"
 #include "pardem/run/checkpointer.hpp"
@@ -63,8 +66,25 @@ bool Outputs::snapshot_due(std::int64_t kk) const {
   return job_.output.snapshot_every > 0 && kk % job_.output.snapshot_every == 0;
 }
 
+// Collective, before rank 0 writes to the time series: a nearly full file system stops every rank
+// cleanly (exit 6) before HDF5 fails a write (Debian 12's HDF5 then loses rows silently and
+// crashes at exit). Test hook PARDEM_TEST_NO_SPACE_CHECK=1 skips it, as for checkpoints.
+void Outputs::check_space() const {
+  if (!enabled_ || !job_.output.timeseries) return;  // (the same on every rank)
+  double avail = -1;
+  if (series_ && !std::getenv("PARDEM_TEST_NO_SPACE_CHECK")) avail = io::free_bytes(series_->path());
+  MPI_Bcast(&avail, 1, MPI_DOUBLE, 0, comm_.raw());
+  if (avail >= 0 && avail < kTimeSeriesMinFree)
+    throw Error(format("time series %s/timeseries.h5: the file system has %.0f kB free, less than the %.0f kB a "
+                       "time-series write may need (ENOSPC ahead): stopped before a write fails; the rows so far and "
+                       "the newest checkpoint are kept",
+                       dir_.c_str(), avail / 1e3, kTimeSeriesMinFree / 1e3),
+                kExitWrite);
+}
+
 void Outputs::row(const Engine& engine, size_t phase, double tau, const Vec3& rate, const Vec3& strain_reference,
                   const GlobalQuantities& g) {
+  check_space();
   if (!series_) return;
   ScopedTimer t(timers_, Section::IO);
   const RowData r{engine.step_count(),    engine.time(),    tau,  static_cast<int>(phase),
@@ -74,6 +94,7 @@ void Outputs::row(const Engine& engine, size_t phase, double tau, const Vec3& ra
 
 void Outputs::polar(const Engine& engine, size_t phase, double tau, const PolarDistribution& p) {
   progress_.last_polar_tau = tau;  // on every rank: it decides whether the next (collective) measurement runs
+  check_space();
   if (!series_) return;
   ScopedTimer t(timers_, Section::IO);
   auto vec = [](const auto& a) { return std::vector<double>(a.begin(), a.end()); };

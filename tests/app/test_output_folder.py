@@ -271,5 +271,33 @@ for label, env in (("free-space check", None), ("real write", dict(os.environ, P
     finally:
         subprocess.run(["umount", mnt])
 
+# The time series on a nearly full disk: a tmpfs 400 kB above the 4 MB the time series needs
+# free. The run stops cleanly (exit 6, no HDF5 stack, no crash) with the rows and checkpoints so
+# far intact; copied to a roomier disk, --restart latest ends exactly as the uninterrupted run.
+mnt = os.path.join(work, "full-series")
+os.makedirs(mnt)
+m = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=%d" % (4000000 + 400 * 1024), "tmpfs", mnt], capture_output=True, text=True)
+check(m.returncode == 0, "time series: a 4.4 MB tmpfs (%s)" % m.stderr.strip())
+if m.returncode == 0:
+    try:
+        out = os.path.join(mnt, "run")
+        r = subprocess.run(cmd(2, "--output", out), capture_output=True, text=True, timeout=300)
+        text = r.stdout + r.stderr
+        print("\n".join(l for l in text.splitlines() if "error" in l))
+        check(r.returncode == 6 and "time series %s/timeseries.h5: the file system has" % out in text and "ENOSPC ahead" in text,
+              "time series: exit 6 before a write fails, with the reason (got %s)" % r.returncode)
+        check("HDF5-DIAG" not in text and "Segmentation" not in text, "time series: no HDF5 error stack, no crash")
+        moved = os.path.join(work, "full-series-moved")
+        shutil.copytree(out, moved)
+    finally:
+        subprocess.run(["umount", mnt])
+    with h5py.File(os.path.join(moved, "timeseries.h5")) as f, h5py.File(os.path.join(ref, "timeseries.h5")) as g:
+        n = len(f["step"])
+        check(n > 1 and f["s_dev"][()].tobytes() == g["s_dev"][:n].tobytes(), "time series: its %d rows are the reference's" % n)
+    r = pardem("--output", moved, "--restart", "latest")
+    check(r.returncode == 0, "time series: --restart latest on a roomier disk")
+    check(subprocess.run([compare, ref, moved, "--quiet", "--ignore", "checkpoint-step*"]).returncode == 0,
+          "time series: the continued run is bitwise the uninterrupted one (nothing lost)")
+
 print("%d failure(s)" % len(failures))
 sys.exit(1 if failures else 0)

@@ -71,6 +71,9 @@ struct CheckpointHeader {
 };
 bool read_checkpoint_header(const std::string& path, CheckpointHeader& header);
 
+// Free bytes for an unprivileged writer in the file system of `path`'s directory (-1 if unknown).
+double free_bytes(const std::string& path);
+
 // True if the file begins with the HDF5 signature.
 bool is_hdf5_file(const std::string& path);
 

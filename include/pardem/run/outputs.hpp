@@ -53,6 +53,9 @@ class Outputs {
   const std::string& dir() const { return dir_; }
 
  private:
+  void check_space() const;  // collective: Error(kExitWrite) if rank 0's file system is nearly full
+  static constexpr double kTimeSeriesMinFree = 4e6;  // new chunks of every column: about 0.5 MB
+
   const Comm& comm_;
   const io::Job& job_;
   std::string dir_;
