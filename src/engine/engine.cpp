@@ -71,7 +71,7 @@ void Engine::rebuild(bool new_keys, bool migrate) {
 
   std::array<double, 3> halo, begin, width;
   for (int a = 0; a < 3; ++a) {
-    halo[a] = cutoff_ / box_.length(a);
+    halo[a] = (cutoff_ + margin_) / box_.length(a);
     dec_->extent(a, begin[a], width[a]);
   }
   {

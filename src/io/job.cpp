@@ -27,6 +27,8 @@ const char* phase_kind_name(PhaseKind k) {
       return "relax";
     case PhaseKind::Deform:
       return "deform";
+    case PhaseKind::Minimize:
+      return "minimize";
   }
   return "?";
 }
@@ -184,6 +186,10 @@ PhaseSpec read_phase(Context& c, const toml::table& t, const std::string& label)
              phase_title(label) + " is of kind '" + phase_kind_name(*kind) + "', which takes: " + join(takes, ", "));
   read_keys(c, label, &t, specs, p);
   if (*kind == PhaseKind::Deform) check_deform(c, label, p);
+  if (*kind == PhaseKind::Minimize && c.given(label + ".petsc_options") && p.solver == "fire") {
+    c.report(c.locate(label + ".petsc_options"), label + ".petsc_options",
+             "is read by the TAO solvers (lmvm, bncg) only; solver is 'fire'");
+  }
   return p;
 }
 
@@ -243,6 +249,23 @@ void check_particles(Context& c, Job& job) {
   job.particles.start_from = f.lexically_normal().string();
 }
 
+// A minimize phase minimises the frictionless elastic energy: with friction the tangential springs
+// would make the forces path-dependent (no energy to minimise). Prepare with mu = 0, then start
+// the frictional job from its checkpoint (docs/jamming.md).
+void check_minimize(Context& c, const Job& job) {
+  if (!(job.contact.mu > 0)) return;
+  for (std::size_t i = 0; i < job.phases.size(); ++i) {
+    const PhaseSpec& p = job.phases[i];
+    if (p.kind != PhaseKind::Minimize) continue;
+    const std::string label = p.name.empty() ? "phase[" + std::to_string(i) + "]" : "phase." + p.name;
+    c.report(c.locate(label + ".kind"), label + ".kind",
+             "a 'minimize' phase needs contact.mu = 0 (it minimises the frictionless elastic energy), got "
+             "contact.mu = " +
+                 number_text(job.contact.mu) + " (" + c.locate("contact.mu").prefix +
+                 "contact.mu); prepare with mu = 0 and start the frictional job from its checkpoint");
+  }
+}
+
 // Rules between keys, and the defaults that depend on other keys.
 void check_combinations(Context& c, Job& job) {
   check_particles(c, job);
@@ -261,6 +284,7 @@ void check_combinations(Context& c, Job& job) {
         "must be <= 2 * particles.radius_mean = " + number_text(2 * r) + ", got " + number_text(job.neighbors.skin));
   }
   if (!c.given("job.output")) job.output_dir = "run/" + job.name;
+  check_minimize(c, job);
 }
 
 // The [[phase]] tables by name.

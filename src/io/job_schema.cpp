@@ -14,6 +14,7 @@ constexpr unsigned kGas = kind_bit(PhaseKind::Gas);
 constexpr unsigned kIsotropic = kind_bit(PhaseKind::Isotropic);
 constexpr unsigned kRelax = kind_bit(PhaseKind::Relax);
 constexpr unsigned kDeform = kind_bit(PhaseKind::Deform);
+constexpr unsigned kMinimize = kind_bit(PhaseKind::Minimize);
 
 template <class T, std::size_t N>
 void copy_list(std::array<T, N>& to, const Value& v) {
@@ -77,7 +78,7 @@ std::string check_extra(Extra extra, Value& v, Type type) {
         v.i = static_cast<std::int64_t>(*k);
         return "";
       }
-      return "must be one of gas, isotropic, relax, deform, got '" + v.s + "'";
+      return "must be one of gas, isotropic, relax, deform, minimize, got '" + v.s + "'";
     case Extra::NotAllZero:
       return std::any_of(v.list.begin(), v.list.end(), [](double x) { return x != 0; })
                  ? ""
@@ -89,6 +90,9 @@ std::string check_extra(Extra extra, Value& v, Type type) {
     }
     case Extra::Kernel:
       return v.s == "auto" || v.s == "general" ? "" : "must be 'auto' or 'general', got '" + v.s + "'";
+    case Extra::Solver:
+      return v.s == "lmvm" || v.s == "bncg" || v.s == "fire" ? ""
+                                                             : "must be 'lmvm', 'bncg' or 'fire', got '" + v.s + "'";
     case Extra::Integrator:
       return v.s == "predictor" || v.s == "half-step" ? "" : "must be 'predictor' or 'half-step', got '" + v.s + "'";
   }
@@ -196,6 +200,9 @@ const std::vector<KeySpec<PhaseSpec>>& phase_keys() {
        [](P p, V v) { p.volume_fraction = v.x; }, kGas},
       {"phase", "volume_fraction", Type::Float, R('(', 0, 0.95, ')'), Need::Required, nullptr,
        [](P p, V v) { p.volume_fraction = v.x; }, kIsotropic},
+      // minimize: optional; the box is scaled affinely to it before the minimisation
+      {"phase", "volume_fraction", Type::Float, R('(', 0, 0.95, ')'), Need::Optional, nullptr,
+       [](P p, V v) { p.volume_fraction = v.x; }, kMinimize},
       {"phase", "velocity", Type::Float, kNonNegative, Need::Optional, "0.0",
        [](P p, V v) { p.velocity = v.x; }, kGas},
       {"phase", "duration", Type::Float, kNonNegative, Need::Required, nullptr,
@@ -220,6 +227,19 @@ const std::vector<KeySpec<PhaseSpec>>& phase_keys() {
       // and > tau_begin, checked in job.cpp
       {"phase", "tau_end", Type::Float, R('(', 0, 1, ']'), Need::Required, nullptr,
        [](P p, V v) { p.tau_end = v.x; }, kDeform},
+      {"phase", "solver", Type::String, kAny, Need::Optional, "\"lmvm\"",
+       [](P p, V v) { p.solver = v.s; }, kMinimize, Extra::Solver},
+      {"phase", "force_tolerance", Type::Float, R('(', 0, 1, ')'), Need::Optional, "1e-10",
+       [](P p, V v) { p.force_tolerance = v.x; }, kMinimize},
+      {"phase", "max_iterations", Type::Int, R('[', 1, kInf, ')'), Need::Optional, "100000",
+       [](P p, V v) { p.max_iterations = v.i; }, kMinimize},
+      {"phase", "energy_floor", Type::Float, kNonNegative, Need::Optional, "1e-20",
+       [](P p, V v) { p.energy_floor = v.x; }, kMinimize},
+      {"phase", "petsc_options", Type::String, kAny, Need::Optional, "\"\"",
+       [](P p, V v) { p.petsc_options = v.s; }, kMinimize},
+      // default 0: half the neighbor cutoff, r_max + skin / 2 (plan.cpp)
+      {"phase", "migrate_distance", Type::Float, kPositive, Need::Optional, nullptr,
+       [](P p, V v) { p.migrate_distance = v.x; }, kMinimize},
   };
   return keys;
 }
@@ -242,7 +262,7 @@ bool is_identifier(const std::string& s) {
 }
 
 std::optional<PhaseKind> kind_from_name(const std::string& s) {
-  for (PhaseKind k : {PhaseKind::Gas, PhaseKind::Isotropic, PhaseKind::Relax, PhaseKind::Deform}) {
+  for (PhaseKind k : {PhaseKind::Gas, PhaseKind::Isotropic, PhaseKind::Relax, PhaseKind::Deform, PhaseKind::Minimize}) {
     if (s == phase_kind_name(k)) return k;
   }
   return std::nullopt;

@@ -32,6 +32,7 @@ enum class Extra {
   GridRule,    // array either all 0 or all >= 1
   Integrator,  // "predictor" or "half-step"
   Kernel,      // "auto" or "general"
+  Solver,      // "lmvm", "bncg" or "fire"
 };
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -75,7 +76,7 @@ struct KeySpec {
 };
 
 constexpr unsigned kind_bit(PhaseKind k) { return 1u << static_cast<unsigned>(k); }
-constexpr unsigned kAllKinds = 0xfu;
+constexpr unsigned kAllKinds = 0x1fu;
 
 const std::vector<KeySpec<Job>>& job_keys();          // in section order
 const std::vector<KeySpec<PhaseSpec>>& phase_keys();  // common keys first, then by kind

@@ -40,12 +40,14 @@ Result solve_fire(const Comm& comm, Objective& objective, const Settings& s, Mon
     r.force_scale = objective.force_scale();
     r.iterations = it;
     if (monitor) monitor(monitor_ctx, it, r.evaluations, r.residual());
+    // (below the energy floor first: a packing that lost every contact has F = 0 too)
+    if (r.energy < s.energy_floor * particles) { r.stop = Stop::Unjammed; break; }
     if (r.max_force == 0.0 || (r.force_scale > 0 && r.residual() < s.force_tolerance)) {
       r.stop = Stop::Converged;
       break;
     }
-    if (r.energy < s.energy_floor * particles) { r.stop = Stop::Unjammed; break; }
     if (it >= s.max_iterations) { r.stop = Stop::MaxIterations; break; }
+    if (it > 0 && objective.wants_new_reference()) { r.stop = Stop::NewReference; break; }
     // Power P = F . v with F = -grad.
     const double power = -exact_dot(comm, grad.data(), v.data(), n);
     if (power > 0) {

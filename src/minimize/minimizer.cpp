@@ -28,6 +28,7 @@ const char* stop_name(Stop s) {
     case Stop::Unjammed: return "unjammed";
     case Stop::MaxIterations: return "max_iterations";
     case Stop::LineSearchFailed: return "line_search_failed";
+    case Stop::NewReference: return "new_reference";
     case Stop::Other: return "other";
   }
   return "?";

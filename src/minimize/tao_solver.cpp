@@ -67,15 +67,18 @@ PetscErrorCode convergence_test(Tao tao, void* p) {
     const double residual = c.force_scale > 0 ? c.max_force / c.force_scale : 0.0;
     const Settings& s = *c.settings;
     TaoConvergedReason r = TAO_CONTINUE_ITERATING;
-    if (c.max_force == 0.0 || (c.force_scale > 0 && residual < s.force_tolerance)) {
-      r = TAO_CONVERGED_USER;
-      c.stop = Stop::Converged;
-    } else if (f < s.energy_floor * c.particles) {
+    if (f < s.energy_floor * c.particles) {  // (first: a packing without contacts has F = 0 too)
       r = TAO_CONVERGED_USER;
       c.stop = Stop::Unjammed;
+    } else if (c.max_force == 0.0 || (c.force_scale > 0 && residual < s.force_tolerance)) {
+      r = TAO_CONVERGED_USER;
+      c.stop = Stop::Converged;
     } else if (its >= s.max_iterations) {
       r = TAO_DIVERGED_MAXITS;
       c.stop = Stop::MaxIterations;
+    } else if (its > 0 && c.objective->wants_new_reference()) {
+      r = TAO_CONVERGED_USER;
+      c.stop = Stop::NewReference;
     }
     check(TaoSetConvergedReason(tao, r), "TaoSetConvergedReason");
     if (c.monitor) c.monitor(c.monitor_ctx, its, c.evaluations, residual);

@@ -59,6 +59,8 @@ std::unique_ptr<BoxDriver> make_box_driver(const PhasePlan& plan, const Vec3& L0
     case io::PhaseKind::Gas:
     case io::PhaseKind::Relax:
       return std::make_unique<FixedBox>(L0);
+    case io::PhaseKind::Minimize:
+      return std::make_unique<FixedBox>(plan.box_end);
     case io::PhaseKind::Isotropic:
       return std::make_unique<HalfCosineBox>(L0, plan.box_end, ps.duration, dt);
     case io::PhaseKind::Deform: {

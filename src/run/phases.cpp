@@ -50,6 +50,7 @@ bool Simulation::measure_step(size_t index, double tau, bool row, bool deform) {
 }
 
 void Simulation::run_phase(size_t index, std::int64_t first_step) {
+  if (plan_[index].spec.kind == io::PhaseKind::Minimize) return run_minimize(index);
   const PhasePlan& p = plan_[index];
   const io::PhaseSpec& ps = p.spec;
   const bool deform = ps.kind == io::PhaseKind::Deform;

@@ -10,6 +10,31 @@
 
 namespace pardem {
 
+namespace {
+
+// A minimize phase grows the ghost layer by twice its migrate_distance (src/run/minimize_phase.cpp):
+// that layer must fit in a region of the decomposition. The same distance on every rank count
+// keeps the solves, and so the result, independent of it.
+void check_minimize_margins(const io::Job& job, const std::vector<PhasePlan>& plan, const Decomposition& dec,
+                            double rc) {
+  for (const auto& p : plan) {
+    if (p.spec.kind != io::PhaseKind::Minimize || p.steps == 0) continue;
+    for (int a = 0; a < 3; ++a) {
+      double begin = 0, width = 0;
+      dec.extent(a, begin, width);
+      const double layer = rc + 2.0 * p.migrate_distance, region = width * p.box_min[a];
+      if (width < 1.0 && region < layer)
+        throw JobError(
+            format("%s: %.4g makes the minimiser's ghost layer %.4g (cutoff + 2 x migrate_distance) "
+                   "wider than the regions along %c (%.4g): use a smaller migrate_distance or fewer ranks",
+                   job.locate("phase." + p.spec.name + ".migrate_distance").c_str(), p.migrate_distance, layer,
+                   "xyz"[a], region));
+    }
+  }
+}
+
+}  // namespace
+
 std::unique_ptr<Decomposition> job_decomposition(const io::Job& job, const std::vector<PhasePlan>& plan,
                                                  const Vec3& box, double rc, int rank, int size) {
   // Decomposition: the smallest box of the whole job decides.
@@ -42,7 +67,9 @@ std::unique_ptr<Decomposition> job_decomposition(const io::Job& job, const std::
   request.grid = dims;
   request.smallest_box = Lmin;
   request.cutoff = rc;
-  return make_decomposition(request, rank, size);
+  auto dec = make_decomposition(request, rank, size);
+  check_minimize_margins(job, plan, *dec, rc);
+  return dec;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -150,6 +177,14 @@ std::vector<PhasePlan> plan_phases(const io::Job& job, const Derived& derived, c
         const double v_now = particle_volume / (L[0] * L[1] * L[2]);
         p.box_end = L * std::cbrt(v_now / ps.volume_fraction);
         p.steps = static_cast<std::int64_t>(std::ceil(ps.duration / derived.dt - 1e-9));
+        break;
+      }
+      case io::PhaseKind::Minimize: {
+        // One step of the plan (time stands still); the box is scaled affinely first, if asked.
+        const double v_now = particle_volume / (L[0] * L[1] * L[2]);
+        p.box_end = ps.volume_fraction > 0 ? Vec3(L * std::cbrt(v_now / ps.volume_fraction)) : L;
+        p.steps = 1;
+        p.migrate_distance = ps.migrate_distance > 0 ? ps.migrate_distance : derived.r_max + 0.5 * job.neighbors.skin;
         break;
       }
       case io::PhaseKind::Deform: {

@@ -236,6 +236,23 @@ TEST(Job, PhaseKindNames) {
   EXPECT_STREQ(pardem::io::phase_kind_name(PhaseKind::Isotropic), "isotropic");
   EXPECT_STREQ(pardem::io::phase_kind_name(PhaseKind::Relax), "relax");
   EXPECT_STREQ(pardem::io::phase_kind_name(PhaseKind::Deform), "deform");
+  EXPECT_STREQ(pardem::io::phase_kind_name(PhaseKind::Minimize), "minimize");
+}
+
+TEST(Job, MinimizePhaseKeysAndDefaults) {
+  const Job j = load_job(fixture("minimize.toml"));
+  ASSERT_EQ(j.phases.size(), 2u);
+  const auto& p = j.phases[1];
+  EXPECT_EQ(p.kind, PhaseKind::Minimize);
+  EXPECT_EQ(p.volume_fraction, 0.66);
+  EXPECT_EQ(p.solver, "fire");
+  EXPECT_EQ(p.force_tolerance, 1e-8);
+  EXPECT_EQ(p.max_iterations, 5000);
+  EXPECT_EQ(p.energy_floor, 1e-20);  // defaults
+  EXPECT_EQ(p.petsc_options, "");
+  EXPECT_EQ(p.migrate_distance, 0.0);
+  const Job d = load_job(fixture("minimize.toml"), {"phase.pack.solver=\"lmvm\"", "phase.pack.force_tolerance=1e-10"});
+  EXPECT_EQ(d.phases[1].solver, "lmvm");
 }
 
 // One mistake each: the message is a single line and contains `expected` (which starts with the
@@ -307,8 +324,22 @@ const BadCase kBadCases[] = {
     {"DuplicatePhaseName", "duplicate_phase.toml", {},
      "duplicate_phase.toml:27:8: phase.rest.name: duplicate phase name 'rest' (first at line 21)"},
     {"UnknownPhaseKind", "unknown_kind.toml", {},
-     "unknown_kind.toml:23:8: phase.load.kind: must be one of gas, isotropic, relax, deform, got "
+     "unknown_kind.toml:23:8: phase.load.kind: must be one of gas, isotropic, relax, deform, minimize, got "
      "'shear'"},
+    {"MinimizeUnknownSolver", "minimize.toml", {"phase.pack.solver=cg"},
+     "--set phase.pack.solver=cg: phase.pack.solver: must be 'lmvm', 'bncg' or 'fire', got 'cg'"},
+    {"MinimizeToleranceZero", "minimize.toml", {"phase.pack.force_tolerance=0"},
+     "--set phase.pack.force_tolerance=0: phase.pack.force_tolerance: must be in (0, 1), got 0"},
+    {"MinimizeZeroIterations", "minimize.toml", {"phase.pack.max_iterations=0"},
+     "--set phase.pack.max_iterations=0: phase.pack.max_iterations: must be >= 1, got 0"},
+    {"MinimizePetscOptionsWithFire", "minimize.toml", {"phase.pack.petsc_options='-tao_ls_type armijo'"},
+     "--set phase.pack.petsc_options='-tao_ls_type armijo': phase.pack.petsc_options: is read by the TAO "
+     "solvers (lmvm, bncg) only; solver is 'fire'"},
+    {"MinimizeKeyOfAnotherKind", "minimize.toml", {"phase.pack.duration=3"},
+     "--set phase.pack.duration=3: phase.pack.duration: phase 'pack' is of kind 'minimize'"},
+    {"MinimizeWithFriction", "minimize_friction.toml", {},
+     "minimize_friction.toml:25:8: phase.pack.kind: a 'minimize' phase needs contact.mu = 0 (it minimises the "
+     "frictionless elastic energy), got contact.mu = 0.1 ("},
     {"KeyOfAnotherKind", "other_kind_key.toml", {},
      "other_kind_key.toml:25:1: phase.load.period: phase 'load' is of kind 'relax', which takes: "
      "name, kind, output_every, duration, kinetic_ratio, unbalanced_force"},

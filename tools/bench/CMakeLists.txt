@@ -12,3 +12,9 @@ add_executable(law_speed law_speed.cpp)
 target_link_libraries(law_speed PRIVATE pardem)
 target_compile_definitions(law_speed PRIVATE PARDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(law_speed PROPERTIES EXCLUDE_FROM_ALL ON)
+
+# Damped dynamics to force balance, for the minimiser comparison (tools/bench/minimize_table.py):
+# cmake --build build --target relax_residual
+add_executable(relax_residual relax_residual.cpp)
+target_link_libraries(relax_residual PRIVATE pardem)
+set_target_properties(relax_residual PROPERTIES EXCLUDE_FROM_ALL ON)

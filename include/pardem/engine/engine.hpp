@@ -113,6 +113,11 @@ class Engine {
   void refresh();
   // Collective: a full rebuild with migration (between outer iterations of a minimiser).
   void migrate() { rebuild(); }
+  // While ownership is frozen, owned particles may move up to `d` (length) from where they were
+  // at the last migration: ghost layers and cell grids are grown by d, so every pair within the
+  // cutoff is still seen (0: the normal layer). Takes effect at the next rebuild.
+  void set_ownership_margin(double d) { margin_ = d; }
+  double ownership_margin() const { return margin_; }
 
   // --- rows in and out -----------------------------------------------------------------------
   std::vector<ParticleRow> owned_rows() const;
@@ -162,6 +167,7 @@ class Engine {
   const Comm& comm_;
   EngineConfig config_;
   double cutoff_ = 0.0;
+  double margin_ = 0.0;  // set_ownership_margin
   std::unique_ptr<Decomposition> dec_;
   std::unique_ptr<Halo> halo_;
   Box box_, box_ref_;

@@ -15,7 +15,9 @@ enum class PhaseKind {
               // then run `duration` at constant volume (must be the first phase, if present)
   Isotropic,  // cosine-in-time isotropic change of the box to a target volume fraction
   Relax,      // constant box until the kinetic-energy / unbalanced-force criteria hold or `duration`
-  Deform      // element test: diagonal strain path L_a(tau), tau = t/period in [tau_begin, tau_end]
+  Deform,     // element test: diagonal strain path L_a(tau), tau = t/period in [tau_begin, tau_end]
+  Minimize    // energy minimisation of the frictionless elastic energy in a fixed box (optionally
+              // scaled affinely to a volume fraction first); counts as one step, time stands still
 };
 
 const char* phase_kind_name(PhaseKind k);
@@ -34,6 +36,13 @@ struct PhaseSpec {
   double period = 0.0;              // deform: T of the cosine cycle
   double tau_begin = 0.0, tau_end = 0.0;  // deform
   long output_every = 0;            // steps between time-series rows (0 = output.every)
+  std::string solver = "lmvm";      // minimize: lmvm, bncg or fire
+  double force_tolerance = 1e-10;   // minimize: stop when max |F_i| / <f_n> < this
+  long max_iterations = 100000;     // minimize: iterations over all outer solves
+  double energy_floor = 1e-20;      // minimize: unjammed when E / N < this * kn r_mean^2
+  std::string petsc_options;        // minimize: PETSc options of lmvm / bncg ("-key value ...")
+  double migrate_distance = 0.0;    // minimize: a solve ends (particles migrate, a new one starts)
+                                    // once a particle moved this far; 0 = half the neighbor cutoff
   int line = 0;                     // line of the [[phase]] header in the job file
 };
 

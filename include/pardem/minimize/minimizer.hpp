@@ -23,6 +23,10 @@ class Objective {
   virtual double force_scale() const = 0;
   // An upper bound of the Hessian's largest eigenvalue (per unit mass): FIRE's time step.
   virtual double stiffness_bound() const = 0;
+  // True when the solve should stop and start again from the present state (the DEM adapter:
+  // particles have moved too far from where ownership was frozen). Called after each iteration,
+  // on every rank; must return the same on every rank.
+  virtual bool wants_new_reference() const { return false; }
 };
 
 enum class Solver { Lmvm, Bncg, Fire };
@@ -40,7 +44,7 @@ struct Settings {
   std::string where = "minimize";  // names the job-file phase in messages
 };
 
-enum class Stop { Converged, Unjammed, MaxIterations, LineSearchFailed, Other };
+enum class Stop { Converged, Unjammed, MaxIterations, LineSearchFailed, NewReference, Other };
 const char* stop_name(Stop s);
 
 struct Result {

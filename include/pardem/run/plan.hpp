@@ -17,6 +17,7 @@ namespace pardem {
 
 struct PhasePlan {
   io::PhaseSpec spec;
+  double migrate_distance = 0;  // minimize: the phase's migrate_distance, or its default
   Vec3 box_begin, box_end, box_min;
   std::int64_t steps = 0;
   CosineCycle cycle;  // deform phases

@@ -29,6 +29,13 @@ struct RunOptions {
   bool overwrite = false;     // --overwrite: a fresh run may replace another run's outputs
 };
 
+// How a minimize phase ended (src/run/minimize_phase.cpp; also in minimize-<phase>.json).
+struct MinimizeReport {
+  std::string phase, solver, stop;  // stop: minimize::stop_name
+  long iterations = 0, evaluations = 0, solves = 0;
+  double residual = 0, energy = 0, mean_fn = 0, seconds = 0;
+};
+
 class Simulation {
  public:
   // Validates the job's physics (throws JobError naming the key) and creates the initial state.
@@ -47,6 +54,8 @@ class Simulation {
   GlobalQuantities measure() const;  // from the last recorded evaluation
   PolarDistribution measure_polar() const;
   std::vector<ParticleState> gather_state() const { return pardem::gather_state(*engine_); }
+
+  const std::vector<MinimizeReport>& minimizations() const { return minimizations_; }
 
   Engine& engine() { return *engine_; }
   const Engine& engine() const { return *engine_; }
@@ -67,6 +76,7 @@ class Simulation {
 
  private:
   void run_phase(size_t index, std::int64_t first_step);
+  void run_minimize(size_t index);  // src/run/minimize_phase.cpp
   bool measure_step(size_t index, double tau, bool row, bool deform);
   void inject_fault();
   AnalysisContext analysis_context() const;
@@ -87,6 +97,7 @@ class Simulation {
   std::unique_ptr<Engine> engine_;
   std::unique_ptr<Checkpointer> checkpointer_;
   std::unique_ptr<Outputs> outputs_;
+  std::vector<MinimizeReport> minimizations_;
   std::string inject_;  // test hook PARDEM_TEST_INJECT, read once per simulation
   double wall_start_ = 0, wall_last_progress_ = 0;
   std::int64_t progress_step_ = 0;
