@@ -18,3 +18,7 @@ foreach(_t polar_isotropic harmonics exact_sums stats)
   add_test(NAME tools_${_t} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_${_t}.py ${PROJECT_SOURCE_DIR})
   set_tests_properties(tools_${_t} PROPERTIES TIMEOUT 120)
 endforeach()
+# tools/pardem-jamming: rattlers, fits, and the protocol on a tiny real packing (1 rank).
+add_test(NAME tools_jamming COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_jamming.py
+         ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/scratch-jamming $<TARGET_FILE:pardem-mpi>)
+set_tests_properties(tools_jamming PROPERTIES TIMEOUT 900)

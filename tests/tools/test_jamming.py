@@ -1,0 +1,78 @@
+#!/usr/bin/python3
+"""tools/pardem-jamming: rattler removal on a network with a known answer (iterative: one particle
+is a rattler only after another one is removed), the power-law fit on synthetic data, and the
+protocol end to end on a tiny real packing (N = 100: sweep, bisection, points above phi_J).
+
+usage: test_jamming.py SOURCE_DIR SCRATCH_DIR PARDEM_MPI"""
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+
+src, scratch, binary = sys.argv[1:4]
+sys.path.insert(0, os.path.join(src, "tools"))
+from pardem_tools.jamming import fit_power, rattler_free  # noqa: E402
+
+failures = []
+
+
+def check(cond, what):
+    print(("ok   " if cond else "FAIL ") + what)
+    if not cond:
+        failures.append(what)
+
+
+# K6 (every particle 5 contacts) and a chain hanging on it: 6 has 3 contacts (a rattler), 7 has 4
+# (one to 6) and 8 has 4 (one to 7): 7 is a rattler once 6 is gone, 8 once 7 is.
+pairs = [(i, j) for i in range(6) for j in range(i + 1, 6)]
+pairs += [(6, 0), (6, 1), (6, 7), (7, 8), (7, 0), (7, 1), (8, 0), (8, 1), (8, 2)]
+c_star, rattlers = rattler_free(np.array(pairs), 9)
+check(rattlers == 3, "rattlers removed iteratively: %d (expected 3: particles 6, 7, then 8)" % rattlers)
+check(abs(c_star - 5.0) < 1e-12, "C* of the K6 core = %.6f (expected 5)" % c_star)
+check(rattler_free(np.zeros((0, 2)), 4) == (0.0, 4), "no contacts: everything is a rattler")
+
+x = np.logspace(-4, -1, 8)
+b, sb, A = fit_power(x, 2.0 * x ** 0.5)
+check(abs(b - 0.5) < 1e-12 and abs(A - 2.0) < 1e-10, "exact power law: b = %.15f, A = %.12f" % (b, A))
+rng = np.random.default_rng(7)
+hits = 0
+for k in range(200):
+    b, sb, A = fit_power(x, 2.0 * x ** 0.5 * np.exp(0.05 * rng.standard_normal(len(x))))
+    hits += abs(b - 0.5) < 2 * sb
+check(170 <= hits <= 200, "noisy power law: |b - 0.5| < 2 sigma_b in %d of 200 (t with 6 degrees of freedom: about 181)" % hits)
+
+# The protocol on N = 100 (1 rank): coarse steps, bisection to 2e-3, two points above phi_J.
+out = os.path.join(scratch, "seed-3")
+shutil.rmtree(out, ignore_errors=True)
+cmd = [os.path.join(src, "tools", "pardem-jamming"), "run", "--seed", "3", "--count", "100", "--out", out,
+       "--resolution", "2e-3", "--dphi", "1e-2", "1e-1", "--nice", "0", "--binary", binary,
+       "--force-tolerance", "1e-8"]
+r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+print(r.stdout)
+check(r.returncode == 0, "tools/pardem-jamming run exits 0")
+if r.returncode == 0:
+    with open(os.path.join(out, "jamming.json")) as f:
+        rec = json.load(f)
+    lo, hi = rec["unjammed_below"], rec["jammed_above"]
+    check(0 < hi - lo <= 2e-3 and lo < rec["phi_J"] < hi, "bracket [%.5f, %.5f] around phi_J" % (lo, hi))
+    check(0.55 < rec["phi_J"] < 0.72, "phi_J = %.4f of a random N = 100 packing is plausible" % rec["phi_J"])
+    steps = rec["steps"]
+    check(all(s["decided"] for s in steps), "every sweep and bisection step ended (converged or unjammed)")
+    check(all((s["per_particle"] > 1e-16) == s["jammed"] for s in steps), "jammed <=> E/N > 1e-16 kn r^2")
+    check(all(s["pressure"] < 1e-3 * min(a["pressure"] for a in rec["above"]) for s in steps if not s["jammed"]),
+          "unjammed states carry (almost) no pressure")
+    above = rec["above"]
+    check(len(above) == 2 and all(s["stop"] == "converged" and s["residual"] < 1e-8 for s in above),
+          "points above phi_J are at force balance")
+    check(above[1]["pressure"] > above[0]["pressure"] > 0, "p grows with phi above phi_J")
+    check(all(s["c_star"] >= 6.0 for s in above), "C* >= 6 (isostatic or more) above phi_J: %s" %
+          [round(s["c_star"], 3) for s in above])
+    rep = subprocess.run([os.path.join(src, "tools", "pardem-jamming"), "report", out, "-o",
+                          os.path.join(scratch, "report.md")], stdout=subprocess.PIPE, text=True)
+    check(rep.returncode == 0 and "phi_J = " in rep.stdout, "report over the seed")
+
+print("%d failure(s)" % len(failures))
+sys.exit(1 if failures else 0)

@@ -1,0 +1,287 @@
+"""The jamming point of a frictionless packing by energy minimisation (docs/jamming.md).
+
+Protocol (O'Hern, Silbert, Liu & Nagel, PRE 68, 011306 (2003), section II): a random state
+(jobs/jamming/prepare.toml: random non-overlapping insertion at v = 0.3, scaled affinely to
+v = 0.60 and minimised: unjammed) is compressed in affine steps of `--step` (0.01), each followed
+by an energy minimisation (a pardem-mpi run of jobs/jamming/step.toml from the previous state).
+The first jammed state brackets phi_J with the last unjammed one; bisection, always from the
+unjammed end of the bracket, halves it down to `--resolution`. Then the jammed state is
+compressed further to phi_J + dphi for dphi = 1e-4 ... 1e-1 and minimised to force balance
+(max|F|/<f_n> < 1e-10): p(phi), C(phi) and C*(phi).
+
+Jammed or not (decided by a minimisation that ended: converged or unjammed; one that reaches its
+iteration cap continues from its own state): the minimised energy per particle E/N above 1e-16 kn <r>^2 means jammed (O'Hern's
+threshold, V/N > 1e-16 in units of the spring energy: overlaps delta/<r> ~ 1e-8, far below the
+phi resolution of the bisection; above jamming E/N ~ kn <r>^2 (phi - phi_J)^2 stays finite, below
+it the energy relaxes to zero: the bisection's minimisations stop as `unjammed` once E/N is below
+a tenth of the threshold, the minimiser's energy_floor).
+
+C* is the coordination of the non-rattlers: particles with fewer than 4 contacts (d + 1 in three
+dimensions, the least a frictionless particle needs to be stable) are removed with their
+contacts, repeatedly, until none is left; C* = 2 contacts / particles of what remains.
+"""
+import argparse
+import glob
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.realpath(__file__))))
+E_JAMMED = 1e-16  # E/N / (kn <r>^2) above this: jammed
+DPHI_ABOVE = [1e-4, 1e-3, 1e-2, 1e-1]
+
+
+def env():
+    e = dict(os.environ)
+    if os.getuid() == 0:
+        e.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    e.setdefault("OMPI_MCA_rmaps_base_oversubscribe", "1")
+    return e
+
+
+def rattler_free(pairs, n):
+    """Coordination without rattlers: pairs (M, 2) of particle indices in [0, n)."""
+    pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    alive = np.ones(n, dtype=bool)
+    while True:
+        keep = alive[pairs[:, 0]] & alive[pairs[:, 1]]
+        pairs = pairs[keep]
+        z = np.bincount(pairs.ravel(), minlength=n)
+        drop = alive & (z < 4)
+        if not drop.any():
+            break
+        alive &= ~drop
+    m = int(alive.sum())
+    return (2.0 * len(pairs) / m if m else 0.0), n - m
+
+
+def state_of(out_dir, phase="min"):
+    """The minimised state of a step's output directory: JSON summary, time-series row, C*."""
+    import h5py
+    with open(os.path.join(out_dir, "minimize-%s.json" % phase)) as f:
+        s = json.load(f)
+    with h5py.File(os.path.join(out_dir, "timeseries.h5"), "r") as ts:
+        for k in ("pressure", "coordination", "volume_fraction", "contacts", "e_elastic"):
+            s[k] = float(ts[k][-1])
+    with h5py.File(os.path.join(out_dir, "checkpoint-%s.h5" % phase), "r") as cp:
+        ids = cp["particles/id"][()]
+        r = cp["particles/radius"][()]
+        pairs = cp["contacts/pair"][()] if "contacts/pair" in cp else np.zeros((0, 2))
+        state = cp["contacts/state"][()] if "contacts/state" in cp else np.zeros(0)
+    pairs = pairs[(state & 1) != 0] if len(state) else pairs
+    index = np.full(int(ids.max()) + 1, -1, dtype=np.int64)
+    index[ids] = np.arange(len(ids))
+    s["n"] = int(len(ids))
+    s["r_mean"] = float(r.mean())
+    s["c_star"], s["rattlers"] = rattler_free(index[pairs.astype(np.int64)], len(ids))
+    s["dir"] = out_dir
+    return s
+
+
+class Protocol:
+    def __init__(self, a):
+        self.a = a
+        self.out = os.path.abspath(a.out)
+        self.log = []
+        self.kn = 1.0e5
+
+    def run(self, job, out, sets):
+        cmd = ["nice", "-n", str(self.a.nice), "mpirun", "-np", str(self.a.ranks), self.a.binary, job,
+               "--output", out]
+        for s in sets:
+            cmd += ["--set", s]
+        os.makedirs(out, exist_ok=True)
+        t0 = time.time()
+        with open(out + ".log", "w") as log:
+            r = subprocess.run(cmd, cwd=ROOT, env=env(), stdout=log, stderr=subprocess.STDOUT)
+        if r.returncode != 0:
+            sys.exit("pardem-mpi failed (%d): %s (log %s.log)" % (r.returncode, " ".join(cmd), out))
+        return time.time() - t0
+
+    def minimise(self, start, phi, tol, out, floor):
+        if not os.path.exists(os.path.join(out, "minimize-min.json")):
+            return self.run(os.path.join(ROOT, "jobs/jamming/step.toml"), out,
+                            ["particles.start_from=\"%s\"" % start, "phase.min.volume_fraction=%.10f" % phi,
+                             "phase.min.force_tolerance=%g" % tol, "phase.min.solver=\"%s\"" % self.a.solver,
+                             "phase.min.energy_floor=%g" % floor,
+                             "phase.min.max_iterations=%d" % self.a.max_iterations])
+        return 0.0
+
+    def step(self, start, phi, tol, tag, floor=1e-20):
+        """Minimised state at phi from `start`; a minimisation that reaches its iteration cap
+        continues from its own state (up to --continuations times): jammed or not is decided
+        only by a minimisation that ended (converged or unjammed)."""
+        base = os.path.join(self.out, "%s-%.7f" % (tag, phi))
+        out, wall, evaluations = base, 0.0, 0
+        for k in range(self.a.continuations + 1):
+            wall += self.minimise(start, phi, tol, out, floor)
+            s = state_of(out)
+            evaluations += s["evaluations"]
+            if s["stop"] != "max_iterations":
+                break
+            start, out = os.path.join(out, "checkpoint-min.h5"), base + "-c%d" % (k + 1)
+        s["evaluations_total"] = evaluations
+        s["per_particle"] = s["energy"] / s["n"] / (self.kn * s["r_mean"] ** 2)
+        s["decided"] = s["stop"] in ("converged", "unjammed")
+        s["jammed"] = s["per_particle"] > E_JAMMED
+        s["checkpoint"] = os.path.join(out, "checkpoint-min.h5")
+        s["run_seconds"] = wall
+        print("  phi = %.7f  %-9s E/N = %.3g kn r^2  p = %.4g  C = %.3f  C* = %.3f  (%s, %d evaluations, %.0f s)%s" %
+              (phi, "jammed" if s["jammed"] else "unjammed", s["per_particle"], s["pressure"], s["coordination"],
+               s["c_star"], s["stop"], evaluations, wall, "" if s["decided"] else "  UNDECIDED: counted as jammed"),
+              flush=True)
+        self.log.append(s)
+        return s
+
+    def prepare(self):
+        out = os.path.join(self.out, "prepare")
+        ck = os.path.join(out, "checkpoint-start.h5")
+        if not os.path.exists(ck):
+            self.run(os.path.join(ROOT, "jobs/jamming/prepare.toml"), out,
+                     ["particles.seed=%d" % self.a.seed, "particles.count=%d" % self.a.count])
+        return ck
+
+    def main(self):
+        a = self.a
+        print("seed %d: %s" % (a.seed, self.out), flush=True)
+        lo = {"checkpoint": self.prepare(), "volume_fraction": a.start}
+        hi = None
+        phi = a.start
+        while hi is None:
+            phi = round(phi + a.step, 10)
+            s = self.step(lo["checkpoint"], phi, a.bisect_tolerance, "sweep", E_JAMMED / 10)
+            if s["jammed"]:
+                hi = s
+            else:
+                lo = s
+        while hi["volume_fraction"] - lo["volume_fraction"] > a.resolution:
+            mid = 0.5 * (hi["volume_fraction"] + lo["volume_fraction"])
+            s = self.step(lo["checkpoint"], mid, a.bisect_tolerance, "bisect", E_JAMMED / 10)
+            if s["jammed"]:
+                hi = s
+            else:
+                lo = s
+        phi_j = 0.5 * (hi["volume_fraction"] + lo["volume_fraction"])
+        half = 0.5 * (hi["volume_fraction"] - lo["volume_fraction"])
+        print("seed %d: phi_J = %.6f +- %.1e" % (a.seed, phi_j, half), flush=True)
+        above = []
+        start = hi["checkpoint"]
+        for d in (a.dphi or DPHI_ABOVE[:a.above]):
+            if phi_j + d <= hi["volume_fraction"]:  # (closer than the bracket: not resolved, and not a compression)
+                print("  phi_J + %g is inside the bracket: skipped" % d, flush=True)
+                continue
+            s = self.step(start, phi_j + d, a.force_tolerance, "above")
+            s["dphi"] = d
+            above.append(s)
+            start = s["checkpoint"]
+        keep = ("volume_fraction", "pressure", "coordination", "c_star", "rattlers", "energy", "per_particle",
+                "stop", "residual", "evaluations_total", "iterations", "wall_seconds", "jammed", "decided", "contacts",
+                "dphi")
+        rec = {"seed": a.seed, "count": a.count, "polydispersity": 1.5, "solver": a.solver, "phi_J": phi_j,
+               "phi_J_half_bracket": half, "unjammed_below": lo["volume_fraction"],
+               "jammed_above": hi["volume_fraction"], "energy_threshold_per_particle": E_JAMMED,
+               "steps": [{k: s[k] for k in keep if k in s} for s in self.log],
+               "above": [{k: s[k] for k in keep if k in s} for s in above]}
+        with open(os.path.join(self.out, "jamming.json"), "w") as f:
+            json.dump(rec, f, indent=1)
+        return rec
+
+
+def fit_power(x, y):
+    """y = A x^b by least squares in log-log: (b, standard error of b, A)."""
+    lx, ly = np.log(np.asarray(x)), np.log(np.asarray(y))
+    A = np.vstack([lx, np.ones_like(lx)]).T
+    coef = np.linalg.lstsq(A, ly, rcond=None)[0]
+    n = len(lx)
+    resid = ly - A @ coef
+    s2 = float(resid @ resid) / max(n - 2, 1)
+    cov = s2 * np.linalg.inv(A.T @ A)
+    return float(coef[0]), float(math.sqrt(cov[0, 0])), float(math.exp(coef[1]))
+
+
+def report(paths, out):
+    recs = []
+    for p in paths:
+        for f in sorted(glob.glob(os.path.join(p, "jamming.json")) or glob.glob(p)):
+            with open(f) as fh:
+                recs.append(json.load(fh))
+    if not recs:
+        sys.exit("no jamming.json under " + " ".join(paths))
+    phis = np.array([r["phi_J"] for r in recs])
+    n = len(phis)
+    lines = ["# phi_J of N = %d, w = 1.5, mu = 0 (tools/pardem-jamming report)" % recs[0]["count"], "",
+             "| seed | phi_J | bracket +- | steps |", "|---|---|---|---|"]
+    for r in recs:
+        lines.append("| %d | %.6f | %.1e | %d |" % (r["seed"], r["phi_J"], r["phi_J_half_bracket"], len(r["steps"])))
+    sem = float(phis.std(ddof=1) / math.sqrt(n)) if n > 1 else float("nan")
+    lines += ["", "phi_J = %.5f +- %.5f (mean +- standard error over %d seeds; standard deviation %.5f)" %
+              (phis.mean(), sem, n, phis.std(ddof=1) if n > 1 else float("nan")), ""]
+    # Fits over every seed's points above jamming (dphi measured from that seed's phi_J).
+    d, p, cs = [], [], []
+    for r in recs:
+        for s in r["above"]:
+            if s["pressure"] > 0 and s["c_star"] > 6:
+                d.append(s["dphi"])
+                p.append(s["pressure"])
+                cs.append(s["c_star"] - 6.0)
+    fits = {}
+    if len(d) >= 3:
+        fits["alpha"] = fit_power(d, p)
+        fits["beta"] = fit_power(d, cs)
+        lines += ["| phi - phi_J | p (mean) | C (mean) | C* (mean) | rattlers (mean) |", "|---|---|---|---|---|"]
+        for k in sorted(set(d)):
+            sel = [s for r in recs for s in r["above"] if s["dphi"] == k]
+            lines.append("| %.0e | %.5g | %.4f | %.4f | %.0f |" % (
+                k, np.mean([s["pressure"] for s in sel]), np.mean([s["coordination"] for s in sel]),
+                np.mean([s["c_star"] for s in sel]), np.mean([s["rattlers"] for s in sel])))
+        lines += ["", "p ~ (phi - phi_J)^alpha: alpha = %.3f +- %.3f (least squares in log-log, %d points)" %
+                  (fits["alpha"][0], fits["alpha"][1], len(d)),
+                  "C* - 6 ~ (phi - phi_J)^beta: beta = %.3f +- %.3f, prefactor %.2f" %
+                  (fits["beta"][0], fits["beta"][1], fits["beta"][2])]
+    text = "\n".join(lines) + "\n"
+    if out:
+        with open(out, "w") as f:
+            f.write(text)
+        with open(os.path.splitext(out)[0] + ".json", "w") as f:
+            json.dump({"phi_J": phis.tolist(), "mean": float(phis.mean()), "sem": sem, "fits": fits,
+                       "records": recs}, f, indent=1)
+    print(text)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run", help="the protocol for one seed")
+    r.add_argument("--seed", type=int, default=2013)
+    r.add_argument("--count", type=int, default=9261)
+    r.add_argument("--out", default=None, help="output directory (default run/jamming/seed-SEED)")
+    r.add_argument("--start", type=float, default=0.60, help="volume fraction of jobs/jamming/prepare.toml")
+    r.add_argument("--step", type=float, default=0.01)
+    r.add_argument("--resolution", type=float, default=2e-5, help="bracket width at which bisection stops")
+    r.add_argument("--solver", default="lmvm")
+    r.add_argument("--max-iterations", type=int, default=50000, help="per minimisation run")
+    r.add_argument("--continuations", type=int, default=3, help="runs after one that reached its cap")
+    r.add_argument("--bisect-tolerance", type=float, default=1e-6)
+    r.add_argument("--force-tolerance", type=float, default=1e-10, help="above jamming")
+    r.add_argument("--above", type=int, default=len(DPHI_ABOVE), help="how many of the points above phi_J")
+    r.add_argument("--dphi", type=float, nargs="+", default=None, help="the points above phi_J (default %s)" %
+                   DPHI_ABOVE)
+    r.add_argument("--ranks", type=int, default=1)
+    r.add_argument("--nice", type=int, default=10)
+    r.add_argument("--binary", default=os.path.join(ROOT, "build/bin/pardem-mpi"))
+    q = sub.add_parser("report", help="phi_J over seeds and the fits")
+    q.add_argument("dirs", nargs="+")
+    q.add_argument("-o", "--output", default=None)
+    a = ap.parse_args(argv)
+    if a.cmd == "run":
+        if a.out is None:
+            a.out = os.path.join(ROOT, "run/jamming/seed-%d" % a.seed)
+        Protocol(a).main()
+    else:
+        report(a.dirs, a.output)
+    return 0
