@@ -77,7 +77,7 @@ def main():
     ap.add_argument("--work", default=os.path.join(ROOT, "run/bench/minimize-table"))
     ap.add_argument("--dphi", type=float, nargs="+", default=[1e-1, 1e-2, 1e-3])
     ap.add_argument("--solvers", nargs="+", default=["lmvm", "bncg", "fire", "relax"])
-    ap.add_argument("--relax-steps", type=int, default=50000)
+    ap.add_argument("--relax-steps", type=int, default=200000)
     ap.add_argument("--max-iterations", type=int, default=200000)
     ap.add_argument("--binary", default=os.path.join(ROOT, "build/bin/pardem-mpi"))
     ap.add_argument("--relax-binary", default=os.path.join(ROOT, "build/bin/relax_residual"))
@@ -85,6 +85,9 @@ def main():
     a = ap.parse_args()
     phi_j = a.phi_j
     start_ck = os.path.abspath(a.start)
+    import h5py
+    with h5py.File(start_ck, "r") as f:
+        count = len(f["particles/id"])
     work = a.work
     results = []
     for d in a.dphi:
@@ -107,8 +110,8 @@ def main():
             print("dphi %.0e %-5s %s (%.0f s)" % (d, solver, entry["levels"], time.time() - t0), flush=True)
     names = {"lmvm": "TAO lmvm", "bncg": "TAO bncg", "fire": "FIRE", "relax": "damped dynamics (relax)"}
     lines = ["# Minimisers against damped dynamics (tools/bench/minimize_table.py)", "",
-             "N = 9261, w = 1.5, mu = 0; phi_J = %.4f; start: %s scaled affinely to phi_J + dphi; 1 rank, "
-             "nice 10, shared 2-core machine (load 5-13)." % (phi_j, os.path.relpath(start_ck, ROOT)), "",
+             "N = %d, w = 1.5, mu = 0; phi_J = %.5f; start: %s scaled affinely to phi_J + dphi; 1 rank, "
+             "nice 10, shared 2-core machine (load 5-13)." % (count, phi_j, start_ck), "",
              "Each cell: force evaluations / wall seconds to reach max|F|/<f_n> below the level (damped "
              "dynamics: one evaluation per time step, dt = tc_min/50, background damping 100, gamma_n 100).", "",
              "| phi - phi_J | method | < 1e-3 | < 1e-6 | < 1e-10 | end |", "|---|---|---|---|---|---|"]
@@ -124,7 +127,7 @@ def main():
     with open(a.output, "w") as f:
         f.write(text)
     with open(os.path.splitext(a.output)[0] + ".json", "w") as f:
-        json.dump({"phi_J": phi_j, "start": start_ck, "results": results}, f, indent=1)
+        json.dump({"phi_J": phi_j, "count": count, "start": start_ck, "results": results}, f, indent=1)
     print(text)
 
 
