@@ -15,6 +15,7 @@ include(cmake/PardemOptionalDependency.cmake)
 
 option(PARDEM_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
 option(PARDEM_TESTS "Build the test suite" ON)
+option(PARDEM_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer (tools/test --sanitize)" OFF)
 
 # Required dependencies (Debian 12: openmpi, libhdf5-openmpi-dev, libeigen3-dev, libtomlplusplus-dev)
 find_package(MPI REQUIRED COMPONENTS CXX)
@@ -53,6 +54,11 @@ add_compile_options(-ffp-contract=off)
 add_compile_options(-fopenmp-simd -fno-math-errno -fno-trapping-math)
 if(PARDEM_NATIVE)
   add_compile_options(-march=native)
+endif()
+if(PARDEM_SANITIZE)
+  # Every report is an error (no recovery), and the stacks name our frames.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 add_subdirectory(src)

@@ -22,7 +22,8 @@ function(pardem_add_test name)
              COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe
                      $<TARGET_FILE:${name}>
              WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-    set_tests_properties(${name}.np${np} PROPERTIES TIMEOUT ${T_TIMEOUT} PROCESSORS ${np})
+    # Label cpp: the C++ unit and MPI tests, which tools/test --sanitize runs under ASan+UBSan.
+    set_tests_properties(${name}.np${np} PROPERTIES TIMEOUT ${T_TIMEOUT} PROCESSORS ${np} LABELS cpp)
   endforeach()
 endfunction()
 

@@ -1,12 +1,12 @@
 add_test(NAME app_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/app/test_cli.sh $<TARGET_FILE:pardem-mpi>
          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/scratch-cli)
-set_tests_properties(app_cli PROPERTIES TIMEOUT 300 PROCESSORS 2)
+set_tests_properties(app_cli PROPERTIES TIMEOUT 300 PROCESSORS 2 LABELS app)
 add_test(NAME app_quick_job COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/app/test_quick_job.py
          $<TARGET_FILE:pardem-mpi> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/scratch-quick)
-set_tests_properties(app_quick_job PROPERTIES TIMEOUT 600 PROCESSORS 2)
+set_tests_properties(app_quick_job PROPERTIES TIMEOUT 600 PROCESSORS 2 LABELS app)
 add_test(NAME app_checkpoint_files COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/app/test_checkpoint_files.py
          $<TARGET_FILE:pardem-mpi> ${CMAKE_CURRENT_BINARY_DIR}/scratch-checkpoint)
-set_tests_properties(app_checkpoint_files PROPERTIES TIMEOUT 900 PROCESSORS 2)
+set_tests_properties(app_checkpoint_files PROPERTIES TIMEOUT 900 PROCESSORS 2 LABELS app)
 add_test(NAME app_output_folder COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/app/test_output_folder.py
          $<TARGET_FILE:pardem-mpi> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/scratch-output-folder)
 set_tests_properties(app_output_folder PROPERTIES TIMEOUT 900 PROCESSORS 2)
