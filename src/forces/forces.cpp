@@ -9,12 +9,50 @@ namespace pardem {
 
 namespace {
 
+// The largest overlap ratio delta / min(a_i, a_j) so far, and the pair that has it.
+__attribute__((always_inline)) inline void track_worst(double delta, double amin, GlobalId gi, GlobalId gj,
+                                                       double& worst, ForceReport& report) {
+  if (!(delta <= worst * amin)) {  // a new largest overlap ratio (also catches NaN)
+    const double ratio = delta / amin;
+    worst = std::isnan(ratio) ? INFINITY : ratio;
+    report.worst_a = std::min(gi, gj);  // messages name the lower id first
+    report.worst_b = std::max(gi, gj);
+    report.worst_delta = delta;
+  }
+}
+
+// Lane nb of the batch: the branch vector and what the law reads of particles i and j.
+template <bool Friction>
+__attribute__((always_inline)) inline void gather_lane(int nb, size_t i, size_t j, size_t k, double dx, double dy,
+                                                       double dz, double r2, const double* __restrict rad,
+                                                       const double* __restrict vp, const double* __restrict vh,
+                                                       const double* __restrict wp, const double* __restrict wh,
+                                                       const double* __restrict xi, contact::BatchIn& in) {
+  in.d[0][nb] = dx;
+  in.d[1][nb] = dy;
+  in.d[2][nb] = dz;
+  in.r2[nb] = r2;
+  in.ai[nb] = rad[i];
+  in.aj[nb] = rad[j];
+  for (int a = 0; a < 3; ++a) in.dvp[a][nb] = vp[3 * i + a] - vp[3 * j + a];
+  if constexpr (Friction) {
+    for (int a = 0; a < 3; ++a) {
+      in.dvh[a][nb] = vh[3 * i + a] - vh[3 * j + a];
+      in.whi[a][nb] = wh[3 * i + a];
+      in.whj[a][nb] = wh[3 * j + a];
+      in.wpi[a][nb] = wp[3 * i + a];
+      in.wpj[a][nb] = wp[3 * j + a];
+      in.xi[a][nb] = xi[3 * k + a];
+    }
+  }
+}
+
 // Touching pairs are gathered into a batch (scalar loads), the law runs over the batch on SIMD
 // lanes (contact/batch.hpp), and the results are added to the particles in list order (scalar),
 // so every particle still sums its contacts in the canonical order.
 template <bool Friction, bool Damping, bool Record>
-void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::LawParams& law,
-               double dt, std::vector<ContactSample>* samples, ForceReport& report) {
+void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::LawParams& law, double dt,
+               std::vector<ContactSample>* samples, ForceReport& report) {
   using contact::kBatch;
   const size_t npairs = list.size();
   const Index* __restrict lo = list.lo.data();
@@ -30,6 +68,7 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::
   const double lx = box.to_length(0), ly = box.to_length(1), lz = box.to_length(2);
   double worst = report.max_overlap_ratio;
   std::int64_t touching = 0;
+  const contact::LinearSpringDashpot<Friction, Damping> kernel(law, dt);
   contact::BatchIn in;
   contact::BatchOut out;
   alignas(64) Index si[kBatch], sj[kBatch];
@@ -41,7 +80,7 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::
   // Law on the batch's lanes, then the results to the particles in list order.
   auto flush = [&]() {
     touching += nb;
-    contact::contact_batch<Friction, Damping>(law, dt, nb, in, out);
+    contact::run_batch(kernel, nb, in, out);
     for (int l = 0; l < nb; ++l) {
       const size_t k = slot[l];
       const Index i = si[l], j = sj[l];
@@ -57,19 +96,11 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::
         }
       }
       state[k] = kTouching | (out.sliding[l] ? kSliding : 0);
-      const double amin = std::min(rad[i], rad[j]);
-      if (!(out.delta[l] <= worst * amin)) {  // a new largest overlap ratio (also catches NaN)
-        const double ratio = out.delta[l] / amin;
-        worst = std::isnan(ratio) ? INFINITY : ratio;
-        report.worst_a = std::min(s.gid[i], s.gid[j]);  // messages name the lower id first
-        report.worst_b = std::max(s.gid[i], s.gid[j]);
-        report.worst_delta = out.delta[l];
-      }
+      track_worst(out.delta[l], std::min(rad[i], rad[j]), s.gid[i], s.gid[j], worst, report);
       if constexpr (Record) {
-        samples->push_back({i, j, Vec3(in.d[0][l], in.d[1][l], in.d[2][l]),
-                            Vec3(out.n[0][l], out.n[1][l], out.n[2][l]),
-                            Vec3(out.ft[0][l], out.ft[1][l], out.ft[2][l]), list.xi[k], out.fn[l],
-                            out.delta[l], out.sliding[l] != 0});
+        samples->push_back({i, j, Vec3(in.d[0][l], in.d[1][l], in.d[2][l]), Vec3(out.n[0][l], out.n[1][l], out.n[2][l]),
+                            Vec3(out.ft[0][l], out.ft[1][l], out.ft[2][l]), list.xi[k], out.fn[l], out.delta[l],
+                            out.sliding[l] != 0});
       }
     }
     nb = 0;
@@ -93,21 +124,7 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::
     slot[nb] = k;
     si[nb] = static_cast<Index>(i);
     sj[nb] = static_cast<Index>(j);
-    in.d[0][nb] = dx; in.d[1][nb] = dy; in.d[2][nb] = dz;
-    in.r2[nb] = r2;
-    in.ai[nb] = rad[i];
-    in.aj[nb] = rad[j];
-    for (int a = 0; a < 3; ++a) in.dvp[a][nb] = vp[3 * i + a] - vp[3 * j + a];
-    if constexpr (Friction) {
-      for (int a = 0; a < 3; ++a) {
-        in.dvh[a][nb] = vh[3 * i + a] - vh[3 * j + a];
-        in.whi[a][nb] = wh[3 * i + a];
-        in.whj[a][nb] = wh[3 * j + a];
-        in.wpi[a][nb] = wp[3 * i + a];
-        in.wpj[a][nb] = wp[3 * j + a];
-        in.xi[a][nb] = xi[3 * k + a];
-      }
-    }
+    gather_lane<Friction>(nb, i, j, k, dx, dy, dz, r2, rad, vp, vh, wp, wh, xi, in);
     if (++nb == kBatch) flush();
   }
   if (nb > 0) flush();
@@ -116,18 +133,19 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::
 }
 
 template <bool Friction, bool Damping>
-void pair_loop_record(bool record, ParticleStore& s, PairList& list, const Box& box,
-                      const contact::LawParams& law, double dt, std::vector<ContactSample>* samples,
-                      ForceReport& report) {
-  if (record) pair_loop<Friction, Damping, true>(s, list, box, law, dt, samples, report);
-  else pair_loop<Friction, Damping, false>(s, list, box, law, dt, samples, report);
+void pair_loop_record(bool record, ParticleStore& s, PairList& list, const Box& box, const contact::LawParams& law,
+                      double dt, std::vector<ContactSample>* samples, ForceReport& report) {
+  if (record)
+    pair_loop<Friction, Damping, true>(s, list, box, law, dt, samples, report);
+  else
+    pair_loop<Friction, Damping, false>(s, list, box, law, dt, samples, report);
 }
 
 }  // namespace
 
 void compute_forces(ParticleStore& s, PairList& list, const Box& box, const contact::LawParams& law,
-                    const BackgroundDamping& bg, double dt, KernelChoice kernel,
-                    std::vector<ContactSample>* samples, ForceReport& report) {
+                    const BackgroundDamping& bg, double dt, KernelChoice kernel, std::vector<ContactSample>* samples,
+                    ForceReport& report) {
   const Index n = s.size();
   for (Index i = 0; i < n; ++i) s.f[i] = Vec3::Zero();
   if (kernel.friction)
@@ -140,10 +158,14 @@ void compute_forces(ParticleStore& s, PairList& list, const Box& box, const cont
   }
   report = ForceReport{};
   const bool rec = samples != nullptr;
-  if (kernel.friction && kernel.damping) pair_loop_record<true, true>(rec, s, list, box, law, dt, samples, report);
-  else if (kernel.friction) pair_loop_record<true, false>(rec, s, list, box, law, dt, samples, report);
-  else if (kernel.damping) pair_loop_record<false, true>(rec, s, list, box, law, dt, samples, report);
-  else pair_loop_record<false, false>(rec, s, list, box, law, dt, samples, report);
+  if (kernel.friction && kernel.damping)
+    pair_loop_record<true, true>(rec, s, list, box, law, dt, samples, report);
+  else if (kernel.friction)
+    pair_loop_record<true, false>(rec, s, list, box, law, dt, samples, report);
+  else if (kernel.damping)
+    pair_loop_record<false, true>(rec, s, list, box, law, dt, samples, report);
+  else
+    pair_loop_record<false, false>(rec, s, list, box, law, dt, samples, report);
 
   // Background damping after the contacts, so each particle's sum keeps its canonical order.
   if (bg.translational > 0.0)

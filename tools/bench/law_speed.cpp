@@ -13,6 +13,7 @@
 #include <string>
 
 #include "pardem/contact/batch.hpp"
+#include "pardem/contact/linear_spring_dashpot.hpp"
 
 using namespace pardem::contact;
 
@@ -41,6 +42,7 @@ template <bool Friction, bool Damping>
 double ns_per_contact(const BatchIn& start, int reps) {
   LawParams p;
   p.kn = 1e5; p.kt = 2e4; p.gamma_n = 100; p.gamma_t = 20; p.mu = 0.1;
+  const LinearSpringDashpot<Friction, Damping> law(p, 0.0092);
   static BatchIn in;
   static BatchOut out;
   double best = 1e300;
@@ -50,7 +52,7 @@ double ns_per_contact(const BatchIn& start, int reps) {
     const auto t0 = std::chrono::steady_clock::now();
     for (int r = 0; r < reps; ++r) {
       std::memcpy(static_cast<void*>(in.xi), start.xi, sizeof in.xi);  // the law updates springs in place
-      contact_batch<Friction, Damping>(p, 0.0092, kBatch, in, out);
+      run_batch(law, kBatch, in, out);
       sink += out.f[0][r % kBatch];
     }
     const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();

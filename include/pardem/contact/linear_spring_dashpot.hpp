@@ -1,6 +1,8 @@
 #pragma once
 // The linear spring-dashpot contact law with a tangential spring and a Coulomb limit
-// (Luding 2008; ../shared/reference/physics.md section 2), as pure functions of explicit state.
+// (Luding 2008; ../shared/reference/physics.md section 2), written once as a per-contact
+// function. The force loop runs it on SIMD lanes through contact/batch.hpp; a scalar caller
+// calls it directly. There is no second copy of it anywhere.
 //
 // Choices (docs/physics.md): the normal force is not clipped at zero (the analytic tc and e_n hold
 // exactly), but the Coulomb limit uses max(f_n, 0); the tangential spring is rotated into the new
@@ -11,10 +13,13 @@
 // rotational part n . (n x w) is zero in exact arithmetic, and leaving it out keeps the
 // frictionless kernel bitwise equal to the general one at mu = 0. The spring's length is restored
 // only when projecting shortened it measurably (see below).
-#include <algorithm>
+//
+// Branch-free: sticking and sliding, rescaled or not, are both computed and selected, and
+// divisions and roots get a safe operand on the lanes that do not use them. A conditional
+// division would keep the batch loop scalar on SIMD sets without masks (AVX2).
 #include <cmath>
 
-#include "pardem/core/types.hpp"
+#include "pardem/contact/lane.hpp"
 
 namespace pardem::contact {
 
@@ -22,101 +27,104 @@ struct LawParams {
   double kn = 0, kt = 0, gamma_n = 0, gamma_t = 0, mu = 0;
 };
 
-// The two particles' velocities at this step, as the law needs them.
-struct PairVelocities {
-  const Vec3& vp_i; const Vec3& vp_j;  // predicted full-step translational velocities
-  const Vec3& wp_i; const Vec3& wp_j;  // predicted full-step angular velocities
-  const Vec3& vh_i; const Vec3& vh_j;  // half-step translational velocities
-  const Vec3& wh_i; const Vec3& wh_j;  // half-step angular velocities
-};
-
-struct ContactForce {
-  Vec3 force;              // on i; j receives -force
-  Vec3 torque_i, torque_j;
-  Vec3 n;                  // unit normal from j to i
-  Vec3 ft;                 // tangential force on i
-  double fn = 0;           // normal force (positive repulsive)
-  double delta = 0;        // overlap
-  bool sliding = false;    // Coulomb limit reached this step
-};
-
 // The time over which the spring grows this step: dt, but for a contact that began inside the
-// step only the part spent touching (delta / approach speed). Without it the spring starts with an error of O(v_t dt) that a sticking contact
-// keeps to its end, and the tangential restitution converges only to first order in dt
-// (tools/bench/particle_accuracy.cpp). A spring that is exactly zero is new (or has never been
-// displaced, when v_t = 0 and the fraction changes nothing); a sliding spring is never reset to
-// exactly zero while kt > 0 (see contact_force).
+// step only the part spent touching (delta / approach speed). Without it the spring starts with
+// an error of O(v_t dt) that a sticking contact keeps to its end, and the tangential restitution
+// converges only to first order in dt (tools/bench/particle_accuracy.cpp). A spring that is
+// exactly zero is new (or has never been displaced, when v_t = 0 and the fraction changes
+// nothing); a sliding spring is never reset to exactly zero while kt > 0.
 inline double spring_step(double delta, double approach_h, double dt, double xi2) {
   const double approach_dt = approach_h * dt;
   const bool fresh = (xi2 == 0.0) & (approach_dt > delta);  // (& not &&: no branch)
   return fresh ? delta / (fresh ? approach_dt : 1.0) * dt : dt;
 }
 
-// Force of one touching pair (r = |d| < a_i + a_j, d = x_i - x_j through the periodic image).
-// xi is the pair's tangential spring (oriented i -> j), updated in place.
 // Friction = false: no tangential force, torque or history (mu = 0); every contact counts as
-// sliding. Damping = false: gamma_n = gamma_t = 0 terms dropped.
+// sliding. Damping = false: the gamma_n and gamma_t terms are dropped. Both give the bits of the
+// general law with those terms zero.
 template <bool Friction, bool Damping>
-__attribute__((always_inline)) inline void contact_force(const LawParams& p, double dt, const Vec3& d, double r, double a_i,
-                          double a_j, const PairVelocities& u, Vec3& xi, ContactForce& out) {
-  const double inv_r = 1.0 / r;
-  const Vec3 n = d * inv_r;
-  const double delta = (a_i + a_j) - r;
-  const Vec3 dv = u.vp_i - u.vp_j;
-  double fn = p.kn * delta;
-  if constexpr (Damping) fn = fn - p.gamma_n * dv.dot(n);
-  out.n = n;
-  out.delta = delta;
-  out.fn = fn;
-  out.force = fn * n;
-  if constexpr (Friction) {
-    const double li = a_i - 0.5 * delta, lj = a_j - 0.5 * delta;  // shortened lever arms
-    const Vec3 vc_h = (u.vh_i - u.vh_j) + n.cross(li * u.wh_i + lj * u.wh_j);
-    const Vec3 vt_h = vc_h - n * n.dot(vc_h);
-    // Keep the spring in the current tangent plane, with its length. When the normal has turned
-    // so little that projecting shortens the spring by less than 5e-13 (relative), the rescale
-    // (a division and a square root) would change nothing that matters and is skipped.
-    const double step = spring_step(delta, -n.dot(u.vh_i - u.vh_j), dt, xi.squaredNorm());
-    const double ndx = n.dot(xi);
-    if (ndx != 0.0) {
-      const double xi2 = xi.squaredNorm();
-      const Vec3 xp = xi - n * ndx;
-      if (ndx * ndx > 1e-12 * xi2) {
-        const double xp2 = xp.squaredNorm();
-        xi = xp2 > 0.0 ? Vec3(xp * std::sqrt(xi2 / xp2)) : Vec3::Zero();
-      } else {
-        xi = xp;
-      }
+struct LinearSpringDashpot {
+  static constexpr bool kTangential = Friction;  // reads and writes the spring and rotations
+
+  LawParams p;
+  double dt;
+  double inv_kt;  // one division per law, not three per contact
+  // (No bool member such as have_kt: a bool read inside the batch loop is a bit-precision type
+  // that GCC 12 cannot vectorise; the law tests p.kt > 0.0 instead.)
+
+  LinearSpringDashpot(const LawParams& params, double step)
+      : p(params), dt(step), inv_kt(params.kt > 0.0 ? 1.0 / params.kt : 0.0) {}
+
+  __attribute__((always_inline)) inline ContactOut operator()(const ContactIn& c) const {
+    ContactOut o;
+    const double r = std::sqrt(c.r2);
+    const L3 n = c.d * (1.0 / r);
+    const double delta = (c.ai + c.aj) - r;
+    double fn = p.kn * delta;
+    if constexpr (Damping) fn = fn - p.gamma_n * dot(c.dvp, n);
+    o.n = n;
+    o.fn = fn;
+    o.delta = delta;
+    o.f = fn * n;
+    if constexpr (Friction) {
+      tangential(c, n, delta, fn, o);
+    } else {
+      o.ft = {0.0, 0.0, 0.0};
+      o.xi = c.xi;
+      o.ti = o.tj = o.ft;
+      o.sliding = true;
     }
-    xi = xi + vt_h * step;
-    Vec3 ft = -p.kt * xi;
-    Vec3 vt_p = Vec3::Zero();
+    return o;
+  }
+
+ private:
+  __attribute__((always_inline)) inline void tangential(const ContactIn& c, L3 n, double delta, double fn,
+                                                        ContactOut& o) const {
+    const double li = c.ai - 0.5 * delta, lj = c.aj - 0.5 * delta;  // shortened lever arms
+    // Half-step tangential velocity of the contact point.
+    const L3 vc_h = c.dvh + cross(n, li * c.whi + lj * c.whj);
+    const L3 vt_h = vc_h - n * dot(n, vc_h);
+    // The spring into the current tangent plane, its length restored when the projection
+    // shortened it by more than 5e-13 (relative): below that the rescale would change nothing
+    // that matters.
+    const double ndx = dot(n, c.xi);
+    const double xi2 = dot(c.xi, c.xi);
+    const L3 proj = c.xi - n * ndx;
+    const double pp = dot(proj, proj);
+    const bool rescale = (ndx != 0.0) & (ndx * ndx > 1e-12 * xi2);
+    const double root = std::sqrt(xi2 / (pp > 0.0 ? pp : 1.0));
+    const double scale = rescale ? (pp > 0.0 ? root : 0.0) : 1.0;
+    const double step = spring_step(delta, -dot(c.dvh, n), dt, xi2);
+    const L3 xi = proj * scale + vt_h * step;
+    L3 ft = -p.kt * xi;
+    L3 vt_p{0.0, 0.0, 0.0};
     if constexpr (Damping) {
-      const Vec3 vc_p = dv + n.cross(li * u.wp_i + lj * u.wp_j);
-      vt_p = vc_p - n * n.dot(vc_p);
+      const L3 vc_p = c.dvp + cross(n, li * c.wpi + lj * c.wpj);
+      vt_p = vc_p - n * dot(n, vc_p);
       ft = ft - p.gamma_t * vt_p;
     }
-    const double limit = p.mu * std::max(fn, 0.0);
-    const double ft2 = ft.squaredNorm();
-    out.sliding = ft2 > limit * limit;
-    if (out.sliding) {
-      ft = ft * (limit / std::sqrt(ft2));
-      // The spring that would give exactly the limited force: -kt xi - gamma_t v_t = f_t.
-      if (!(p.kt > 0.0)) xi = Vec3::Zero();
-      // (times 1/kt, not divided: the SIMD batch does the same and saves three divisions)
-      else if constexpr (Damping) xi = -(ft + p.gamma_t * vt_p) * (1.0 / p.kt);
-      else xi = -ft * (1.0 / p.kt);
-    }
-    out.ft = ft;
-    out.force = out.force + ft;
-    const Vec3 nxft = n.cross(ft);
-    out.torque_i = -li * nxft;
-    out.torque_j = -lj * nxft;
-  } else {
-    out.ft = Vec3::Zero();
-    out.sliding = true;
+    const double limit = p.mu * (fn > 0.0 ? fn : 0.0);
+    const double ft2 = dot(ft, ft);
+    const bool slide = ft2 > limit * limit;
+    const double shrink = limit / std::sqrt(slide ? ft2 : 1.0);  // (ft2 > 0 whenever slide)
+    const L3 ft_lim = ft * (slide ? shrink : 1.0);
+    // A sliding spring becomes the one that gives exactly the limited force,
+    // -kt xi - gamma_t v_t = f_t (times 1/kt, not divided); without a spring (kt = 0) it is zero.
+    L3 xi_lim;
+    if constexpr (Damping)
+      xi_lim = -(ft_lim + p.gamma_t * vt_p) * inv_kt;
+    else
+      xi_lim = -ft_lim * inv_kt;
+    const L3 zero{0.0, 0.0, 0.0};
+    o.xi = select(slide & (p.kt > 0.0), xi_lim, select(slide, zero, xi));  // (& not &&: no branch)
+    o.ft = ft_lim;
+    o.sliding = slide;
+    o.f = o.f + ft_lim;
+    const L3 nxft = cross(n, ft_lim);
+    o.ti = -li * nxft;
+    o.tj = -lj * nxft;
   }
-}
+};
 
 // Contact duration and restitution of the normal law for a pair of masses (physics.md 1).
 struct PairTiming {

@@ -1,0 +1,46 @@
+#pragma once
+// One contact as a contact law sees it: plain doubles in three-component vectors (L3), so that
+// a law written once as a per-contact function runs on SIMD lanes when the batch loop
+// (contact/batch.hpp) inlines it. Every operation is spelled out in a fixed order (dot products
+// as (x + y) + z), and the build never contracts into FMAs (-ffp-contract=off), so a contact's
+// bits are the same in a vector lane and in a scalar call.
+#include <cmath>
+
+namespace pardem::contact {
+
+struct L3 {
+  double x, y, z;
+};
+
+inline L3 operator+(L3 a, L3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline L3 operator-(L3 a, L3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline L3 operator-(L3 a) { return {-a.x, -a.y, -a.z}; }
+inline L3 operator*(double s, L3 a) { return {s * a.x, s * a.y, s * a.z}; }
+inline L3 operator*(L3 a, double s) { return {a.x * s, a.y * s, a.z * s}; }
+inline double dot(L3 a, L3 b) { return (a.x * b.x + a.y * b.y) + a.z * b.z; }
+inline L3 cross(L3 a, L3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+// A select, not a branch: both sides are computed, so loops over lanes stay vectorised.
+inline L3 select(bool c, L3 a, L3 b) { return {c ? a.x : b.x, c ? a.y : b.y, c ? a.z : b.z}; }
+
+// What a law reads of one pair (i, j): d = x_i - x_j through the periodic image, r2 = |d|^2 <
+// (a_i + a_j)^2; velocity differences and angular velocities at the predicted full step (p) and
+// at the half step (h); the tangential spring xi (oriented i -> j). Frictionless laws read only
+// d, r2, ai, aj and dvp.
+struct ContactIn {
+  L3 d;
+  double r2, ai, aj;
+  L3 dvp, dvh;
+  L3 wpi, wpj, whi, whj;
+  L3 xi;
+};
+
+// What it returns: the force on i (j receives -f), both torques, the unit normal from j to i,
+// the tangential force on i, the normal force (positive repulsive), the overlap, the updated
+// spring and whether the Coulomb limit was reached this step.
+struct ContactOut {
+  L3 f, ti, tj, n, ft, xi;
+  double fn, delta;
+  bool sliding;
+};
+
+}  // namespace pardem::contact
