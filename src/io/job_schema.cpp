@@ -101,6 +101,7 @@ std::string check_extra(Extra extra, Value& v, Type type) {
 
 }  // namespace
 
+// The schema as one table, a row per key (check-sizes: table).
 const std::vector<KeySpec<Job>>& job_keys() {
   using V = const Value&;
   static const std::vector<KeySpec<Job>> keys = {
