@@ -95,11 +95,14 @@ void Outputs::row(const Engine& engine, size_t phase, double tau, const Vec3& ra
 void Outputs::polar(const Engine& engine, size_t phase, double tau, const PolarDistribution& p) {
   progress_.last_polar_tau = tau;  // on every rank: it decides whether the next (collective) measurement runs
   check_space();
+  // Counted on every rank: the checkpoint writes it as a collective attribute, which must have
+  // the same value everywhere (it was counted on rank 0 only).
+  const int index = progress_.polar_index++;
   if (!series_) return;
   ScopedTimer t(timers_, Section::IO);
   auto vec = [](const auto& a) { return std::vector<double>(a.begin(), a.end()); };
   series_->write_polar(
-      progress_.polar_index++,
+      index,
       {{"tau", tau}, {"t", engine.time()}, {"step", double(engine.step_count())}, {"phase", double(phase)}},
       {{"theta", vec(p.theta)},
        {"count", vec(p.count)},
