@@ -33,3 +33,16 @@ file(GLOB _test_lists CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/tests.cmak
 foreach(f ${_test_lists})
   include(${f})
 endforeach()
+
+# Under the sanitizers (tools/test --sanitize) the code runs 3-5x slower: every test gets three
+# times its timeout (the quick-job app test needs about 190 s instead of 40 on a quiet machine).
+if(PARDEM_SANITIZE)
+  get_property(_all_tests DIRECTORY PROPERTY TESTS)
+  foreach(t ${_all_tests})
+    get_test_property(${t} TIMEOUT _timeout)
+    if(_timeout)
+      math(EXPR _timeout "${_timeout} * 3")
+      set_tests_properties(${t} PROPERTIES TIMEOUT ${_timeout})
+    endif()
+  endforeach()
+endif()
