@@ -21,7 +21,6 @@ dimensions, the least a frictionless particle needs to be stable) are removed wi
 contacts, repeatedly, until none is left; C* = 2 contacts / particles of what remains.
 """
 import argparse
-import glob
 import json
 import math
 import os
@@ -207,9 +206,12 @@ def fit_power(x, y):
 def report(paths, out):
     recs = []
     for p in paths:
-        for f in sorted(glob.glob(os.path.join(p, "jamming.json")) or glob.glob(p)):
-            with open(f) as fh:
-                recs.append(json.load(fh))
+        f = p if p.endswith(".json") else os.path.join(p, "jamming.json")
+        if not os.path.isfile(f):
+            print("%s: no jamming.json (not finished), left out" % p, file=sys.stderr)
+            continue
+        with open(f) as fh:
+            recs.append(json.load(fh))
     if not recs:
         sys.exit("no jamming.json under " + " ".join(paths))
     phis = np.array([r["phi_J"] for r in recs])
@@ -222,10 +224,15 @@ def report(paths, out):
     lines += ["", "phi_J = %.5f +- %.5f (mean +- standard error over %d seeds; standard deviation %.5f)" %
               (phis.mean(), sem, n, phis.std(ddof=1) if n > 1 else float("nan")), ""]
     # Fits over every seed's points above jamming (dphi measured from that seed's phi_J).
+    # A compressed state that minimised to zero energy (it found an unjammed minimum: near phi_J
+    # jammed and unjammed minima coexist, the path decides) is listed but left out of the means.
+    def jammed(s):
+        return s["stop"] == "converged" and s["jammed"] and s["c_star"] > 6
+
     d, p, cs = [], [], []
     for r in recs:
         for s in r["above"]:
-            if s["pressure"] > 0 and s["c_star"] > 6:
+            if jammed(s):
                 d.append(s["dphi"])
                 p.append(s["pressure"])
                 cs.append(s["c_star"] - 6.0)
@@ -233,12 +240,16 @@ def report(paths, out):
     if len(d) >= 3:
         fits["alpha"] = fit_power(d, p)
         fits["beta"] = fit_power(d, cs)
-        lines += ["| phi - phi_J | p (mean) | C (mean) | C* (mean) | rattlers (mean) |", "|---|---|---|---|---|"]
-        for k in sorted(set(d)):
-            sel = [s for r in recs for s in r["above"] if s["dphi"] == k]
-            lines.append("| %.0e | %.5g | %.4f | %.4f | %.0f |" % (
-                k, np.mean([s["pressure"] for s in sel]), np.mean([s["coordination"] for s in sel]),
-                np.mean([s["c_star"] for s in sel]), np.mean([s["rattlers"] for s in sel])))
+        lines += ["| phi - phi_J | jammed / seeds | p (mean) | C (mean) | C* (mean) | rattlers (mean) |",
+                  "|---|---|---|---|---|---|"]
+        for k in sorted(set(s["dphi"] for r in recs for s in r["above"])):
+            every = [s for r in recs for s in r["above"] if s["dphi"] == k]
+            sel = [s for s in every if jammed(s)] or [{"pressure": np.nan, "coordination": np.nan, "c_star": np.nan,
+                                                       "rattlers": np.nan}]
+            lines.append("| %.0e | %d / %d | %.5g | %.4f | %.4f | %.0f |" % (
+                k, sum(jammed(s) for s in every), len(every), np.mean([s["pressure"] for s in sel]),
+                np.mean([s["coordination"] for s in sel]), np.mean([s["c_star"] for s in sel]),
+                np.mean([s["rattlers"] for s in sel])))
         lines += ["", "p ~ (phi - phi_J)^alpha: alpha = %.3f +- %.3f (least squares in log-log, %d points)" %
                   (fits["alpha"][0], fits["alpha"][1], len(d)),
                   "C* - 6 ~ (phi - phi_J)^beta: beta = %.3f +- %.3f, prefactor %.2f" %
