@@ -11,19 +11,25 @@ __extension__ typedef unsigned __int128 uint128_t;
 
 void ExactAccumulator::add(double x) {
   if (x == 0.0) return;
-  if (!std::isfinite(x)) { flags_ |= 1; return; }
+  if (!std::isfinite(x)) {
+    flags_ |= 1;
+    return;
+  }
   int e = 0;
-  const double m = std::frexp(x, &e);                                  // x = m 2^e, |m| in [0.5,1)
-  std::int64_t mi = static_cast<std::int64_t>(std::ldexp(m, 53));      // exact, |mi| < 2^53
-  int p = e - 53 - kMinExp;                                            // weight of mi's last bit
+  const double m = std::frexp(x, &e);                              // x = m 2^e, |m| in [0.5,1)
+  std::int64_t mi = static_cast<std::int64_t>(std::ldexp(m, 53));  // exact, |mi| < 2^53
+  int p = e - 53 - kMinExp;                                        // weight of mi's last bit
   if (p < 0) {
-    if (p <= -63) return;                                              // below the resolution
-    mi /= (std::int64_t(1) << -p);                                     // truncate toward zero
+    if (p <= -63) return;           // below the resolution
+    mi /= (std::int64_t(1) << -p);  // truncate toward zero
     p = 0;
     if (mi == 0) return;
   }
   const int li = p >> 5;
-  if (li + 2 >= kLimbs) { flags_ |= 2; return; }
+  if (li + 2 >= kLimbs) {
+    flags_ |= 2;
+    return;
+  }
   int128_t v = static_cast<int128_t>(mi) * (static_cast<int128_t>(1) << (p & 31));
   limb_[li] += static_cast<std::int64_t>(v & 0xffffffff);
   v >>= 32;  // arithmetic shift: floor division, keeps the split exact for negative values

@@ -12,8 +12,7 @@ namespace {
 enum Tag { kTagSize = 100, kTagMigrate = 200, kTagRecords = 300, kTagBorder = 400, kTagForward = 500 };
 }
 
-Halo::Halo(const Comm& comm, const Decomposition& dec)
-    : comm_(comm), dec_(dec), nbr_(dec.neighbor_ranks()) {
+Halo::Halo(const Comm& comm, const Decomposition& dec) : comm_(comm), dec_(dec), nbr_(dec.neighbor_ranks()) {
   send_list_.resize(nbr_.size());
   recv_begin_.assign(nbr_.size(), 0);
   recv_count_.assign(nbr_.size(), 0);
@@ -21,8 +20,7 @@ Halo::Halo(const Comm& comm, const Decomposition& dec)
   rbuf_.resize(nbr_.size());
 }
 
-void Halo::exchange(std::vector<std::vector<char>>& send, std::vector<std::vector<char>>& recv,
-                    int tag) {
+void Halo::exchange(std::vector<std::vector<char>>& send, std::vector<std::vector<char>>& recv, int tag) {
   const size_t n = nbr_.size();
   std::vector<std::uint64_t> ssize(n), rsize(n);
   std::vector<MPI_Request> req;
@@ -39,11 +37,9 @@ void Halo::exchange(std::vector<std::vector<char>>& send, std::vector<std::vecto
   for (size_t k = 0; k < n; ++k) {
     recv[k].resize(rsize[k]);
     req.emplace_back();
-    MPI_Irecv(recv[k].data(), static_cast<int>(rsize[k]), MPI_BYTE, nbr_[k], tag, comm_.raw(),
-              &req.back());
+    MPI_Irecv(recv[k].data(), static_cast<int>(rsize[k]), MPI_BYTE, nbr_[k], tag, comm_.raw(), &req.back());
     req.emplace_back();
-    MPI_Isend(send[k].data(), static_cast<int>(ssize[k]), MPI_BYTE, nbr_[k], tag, comm_.raw(),
-              &req.back());
+    MPI_Isend(send[k].data(), static_cast<int>(ssize[k]), MPI_BYTE, nbr_[k], tag, comm_.raw(), &req.back());
   }
   MPI_Waitall(static_cast<int>(req.size()), req.data(), MPI_STATUSES_IGNORE);
   stats_.messages += static_cast<std::int64_t>(2 * n);
@@ -58,13 +54,17 @@ void Halo::migrate(ParticleStore& s, std::vector<HistoryRecord>& records) {
   keep.reserve(static_cast<size_t>(s.n_owned));
   for (Index i = 0; i < s.n_owned; ++i) {
     const int o = dec_.owner(s.pos[i]);
-    if (o == me) { keep.push_back(i); continue; }
+    if (o == me) {
+      keep.push_back(i);
+      continue;
+    }
     auto it = std::find(nbr_.begin(), nbr_.end(), o);
     if (it == nbr_.end()) {
-      throw NumericalError(format("particle %u moved from rank %d's region past the neighboring "
-                                  "regions (now owned by rank %d) between two neighbor-list "
-                                  "rebuilds: it is far too fast for the time step",
-                                  s.gid[i], me, o));
+      throw NumericalError(
+          format("particle %u moved from rank %d's region past the neighboring "
+                 "regions (now owned by rank %d) between two neighbor-list "
+                 "rebuilds: it is far too fast for the time step",
+                 s.gid[i], me, o));
     }
     const int slot = static_cast<int>(it - nbr_.begin());
     leaving[s.gid[i]] = slot;
@@ -140,14 +140,14 @@ void Halo::forward(ParticleStore& s, bool friction) {
   for (size_t k = 0; k < n; ++k) {
     rbuf_[k].resize(static_cast<size_t>(recv_count_[k]) * bytes);
     req.emplace_back();
-    MPI_Irecv(rbuf_[k].data(), static_cast<int>(rbuf_[k].size()), MPI_BYTE, nbr_[k], kTagForward,
-              comm_.raw(), &req.back());
+    MPI_Irecv(rbuf_[k].data(), static_cast<int>(rbuf_[k].size()), MPI_BYTE, nbr_[k], kTagForward, comm_.raw(),
+              &req.back());
   }
   for (size_t k = 0; k < n; ++k) {
     s.pack_list(send_list_[k], groups, sbuf_[k]);
     req.emplace_back();
-    MPI_Isend(sbuf_[k].data(), static_cast<int>(sbuf_[k].size()), MPI_BYTE, nbr_[k], kTagForward,
-              comm_.raw(), &req.back());
+    MPI_Isend(sbuf_[k].data(), static_cast<int>(sbuf_[k].size()), MPI_BYTE, nbr_[k], kTagForward, comm_.raw(),
+              &req.back());
     stats_.bytes_forward += static_cast<std::int64_t>(sbuf_[k].size());
   }
   MPI_Waitall(static_cast<int>(req.size()), req.data(), MPI_STATUSES_IGNORE);

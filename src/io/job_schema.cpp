@@ -34,13 +34,20 @@ std::string range_text(const Range& r, Type type) {
 
 const char* expected_text(Type type) {
   switch (type) {
-    case Type::Int: return "an integer";
-    case Type::Float: return "a number";
-    case Type::Bool: return "a boolean";
-    case Type::String: return "a string";
-    case Type::Int3: return "an array of 3 integers";
-    case Type::Float3: return "an array of 3 numbers";
-    case Type::FloatList: return "an array of numbers";
+    case Type::Int:
+      return "an integer";
+    case Type::Float:
+      return "a number";
+    case Type::Bool:
+      return "a boolean";
+    case Type::String:
+      return "a string";
+    case Type::Int3:
+      return "an array of 3 integers";
+    case Type::Float3:
+      return "an array of 3 numbers";
+    case Type::FloatList:
+      return "an array of numbers";
   }
   return "?";
 }
@@ -52,8 +59,7 @@ std::string list_text(const std::vector<double>& list, Type type) {
 }
 
 // One number: `type` is Int or Float (the element type for arrays).
-bool read_number(Type type, const Range& range, const toml::node& n, Value& out,
-                 std::string& what) {
+bool read_number(Type type, const Range& range, const toml::node& n, Value& out, std::string& what) {
   if (auto i = n.value_exact<std::int64_t>()) {
     out.i = *i;
     out.x = static_cast<double>(*i);
@@ -70,7 +76,8 @@ bool read_number(Type type, const Range& range, const toml::node& n, Value& out,
 
 std::string check_extra(Extra extra, Value& v, Type type) {
   switch (extra) {
-    case Extra::None: return "";
+    case Extra::None:
+      return "";
     case Extra::Identifier:
       return is_identifier(v.s) ? "" : "must match [A-Za-z0-9._-]+, got '" + v.s + "'";
     case Extra::Kind:
@@ -80,9 +87,7 @@ std::string check_extra(Extra extra, Value& v, Type type) {
       }
       return "must be one of gas, isotropic, relax, deform, minimize, got '" + v.s + "'";
     case Extra::NotAllZero:
-      return std::any_of(v.list.begin(), v.list.end(), [](double x) { return x != 0; })
-                 ? ""
-                 : "must not be all zero";
+      return std::any_of(v.list.begin(), v.list.end(), [](double x) { return x != 0; }) ? "" : "must not be all zero";
     case Extra::GridRule: {
       const auto zeros = std::count(v.list.begin(), v.list.end(), 0.0);
       if (zeros == 0 || zeros == static_cast<long>(v.list.size())) return "";
@@ -105,11 +110,10 @@ std::string check_extra(Extra extra, Value& v, Type type) {
 const std::vector<KeySpec<Job>>& job_keys() {
   using V = const Value&;
   static const std::vector<KeySpec<Job>> keys = {
-      {"job", "name", Type::String, kAny, Need::Required, nullptr,
-       [](Job& j, V v) { j.name = v.s; }, 0, Extra::Identifier},
+      {"job", "name", Type::String, kAny, Need::Required, nullptr, [](Job& j, V v) { j.name = v.s; }, 0,
+       Extra::Identifier},
       // default "run/<name>", set in job.cpp
-      {"job", "output", Type::String, kAny, Need::Optional, nullptr,
-       [](Job& j, V v) { j.output_dir = v.s; }},
+      {"job", "output", Type::String, kAny, Need::Optional, nullptr, [](Job& j, V v) { j.output_dir = v.s; }},
       // required unless particles.start_from, checked in job.cpp
       {"particles", "count", Type::Int, R('[', 2, kInf, ')'), Need::Optional, nullptr,
        [](Job& j, V v) { j.particles.count = v.i; }},
@@ -126,25 +130,21 @@ const std::vector<KeySpec<Job>>& job_keys() {
        [](Job& j, V v) { j.particles.start_from = v.s; }},
       {"box", "aspect", Type::Float3, kPositive, Need::Optional, "[1.0, 1.0, 1.0]",
        [](Job& j, V v) { copy_list(j.box.aspect, v); }},
-      {"contact", "kn", Type::Float, kPositive, Need::Required, nullptr,
-       [](Job& j, V v) { j.contact.kn = v.x; }},
-      {"contact", "kt", Type::Float, kNonNegative, Need::Optional, "0.0",
-       [](Job& j, V v) { j.contact.kt = v.x; }},
+      {"contact", "kn", Type::Float, kPositive, Need::Required, nullptr, [](Job& j, V v) { j.contact.kn = v.x; }},
+      {"contact", "kt", Type::Float, kNonNegative, Need::Optional, "0.0", [](Job& j, V v) { j.contact.kt = v.x; }},
       {"contact", "gamma_n", Type::Float, kNonNegative, Need::Optional, "0.0",
        [](Job& j, V v) { j.contact.gamma_n = v.x; }},
       {"contact", "gamma_t", Type::Float, kNonNegative, Need::Optional, "0.0",
        [](Job& j, V v) { j.contact.gamma_t = v.x; }},
-      {"contact", "mu", Type::Float, kNonNegative, Need::Optional, "0.0",
-       [](Job& j, V v) { j.contact.mu = v.x; }},
-      {"contact", "kernel", Type::String, kAny, Need::Optional, "\"auto\"",
-       [](Job& j, V v) { j.contact.kernel = v.s; }, 0, Extra::Kernel},
+      {"contact", "mu", Type::Float, kNonNegative, Need::Optional, "0.0", [](Job& j, V v) { j.contact.mu = v.x; }},
+      {"contact", "kernel", Type::String, kAny, Need::Optional, "\"auto\"", [](Job& j, V v) { j.contact.kernel = v.s; },
+       0, Extra::Kernel},
       {"damping", "translational", Type::Float, kNonNegative, Need::Optional, "0.0",
        [](Job& j, V v) { j.damping.translational = v.x; }},
       {"damping", "rotational", Type::Float, kNonNegative, Need::Optional, "0.0",
        [](Job& j, V v) { j.damping.rotational = v.x; }},
       // exactly one of dt and dt_over_tc, checked in job.cpp
-      {"time", "dt", Type::Float, kPositive, Need::Optional, nullptr,
-       [](Job& j, V v) { j.time.dt = v.x; }},
+      {"time", "dt", Type::Float, kPositive, Need::Optional, nullptr, [](Job& j, V v) { j.time.dt = v.x; }},
       {"time", "dt_over_tc", Type::Float, R('(', 0, 1, ']'), Need::Optional, nullptr,
        [](Job& j, V v) { j.time.dt_over_tc = v.x; }},
       {"time", "integrator", Type::String, kAny, Need::Optional, "\"predictor\"",
@@ -190,8 +190,8 @@ const std::vector<KeySpec<PhaseSpec>>& phase_keys() {
   // Rows of one key name with different kinds differ in range; the order is the order in which
   // messages list a kind's keys.
   static const std::vector<KeySpec<PhaseSpec>> keys = {
-      {"phase", "name", Type::String, kAny, Need::Required, nullptr,
-       [](P p, V v) { p.name = v.s; }, kAllKinds, Extra::Identifier},
+      {"phase", "name", Type::String, kAny, Need::Required, nullptr, [](P p, V v) { p.name = v.s; }, kAllKinds,
+       Extra::Identifier},
       {"phase", "kind", Type::String, kAny, Need::Required, nullptr,
        [](P p, V v) { p.kind = static_cast<PhaseKind>(v.i); }, kAllKinds, Extra::Kind},
       // default 0 = output.every
@@ -204,12 +204,11 @@ const std::vector<KeySpec<PhaseSpec>>& phase_keys() {
       // minimize: optional; the box is scaled affinely to it before the minimisation
       {"phase", "volume_fraction", Type::Float, R('(', 0, 0.95, ')'), Need::Optional, nullptr,
        [](P p, V v) { p.volume_fraction = v.x; }, kMinimize},
-      {"phase", "velocity", Type::Float, kNonNegative, Need::Optional, "0.0",
-       [](P p, V v) { p.velocity = v.x; }, kGas},
-      {"phase", "duration", Type::Float, kNonNegative, Need::Required, nullptr,
-       [](P p, V v) { p.duration = v.x; }, kGas},
-      {"phase", "duration", Type::Float, kPositive, Need::Required, nullptr,
-       [](P p, V v) { p.duration = v.x; }, kIsotropic | kRelax},
+      {"phase", "velocity", Type::Float, kNonNegative, Need::Optional, "0.0", [](P p, V v) { p.velocity = v.x; }, kGas},
+      {"phase", "duration", Type::Float, kNonNegative, Need::Required, nullptr, [](P p, V v) { p.duration = v.x; },
+       kGas},
+      {"phase", "duration", Type::Float, kPositive, Need::Required, nullptr, [](P p, V v) { p.duration = v.x; },
+       kIsotropic | kRelax},
       {"phase", "kinetic_ratio", Type::Float, kNonNegative, Need::Optional, "0.0",
        [](P p, V v) { p.kinetic_ratio = v.x; }, kRelax},
       {"phase", "unbalanced_force", Type::Float, kNonNegative, Need::Optional, "0.0",
@@ -221,23 +220,22 @@ const std::vector<KeySpec<PhaseSpec>>& phase_keys() {
        [](P p, V v) { p.volume_fraction_max = v.x; }, kDeform},
       {"phase", "strain_amplitude", Type::Float, R('(', 0, 1, ')'), Need::Optional, nullptr,
        [](P p, V v) { p.strain_amplitude = v.x; }, kDeform},
-      {"phase", "period", Type::Float, kPositive, Need::Required, nullptr,
-       [](P p, V v) { p.period = v.x; }, kDeform},
-      {"phase", "tau_begin", Type::Float, R('[', 0, 1, ')'), Need::Optional, "0.0",
-       [](P p, V v) { p.tau_begin = v.x; }, kDeform},
+      {"phase", "period", Type::Float, kPositive, Need::Required, nullptr, [](P p, V v) { p.period = v.x; }, kDeform},
+      {"phase", "tau_begin", Type::Float, R('[', 0, 1, ')'), Need::Optional, "0.0", [](P p, V v) { p.tau_begin = v.x; },
+       kDeform},
       // and > tau_begin, checked in job.cpp
-      {"phase", "tau_end", Type::Float, R('(', 0, 1, ']'), Need::Required, nullptr,
-       [](P p, V v) { p.tau_end = v.x; }, kDeform},
-      {"phase", "solver", Type::String, kAny, Need::Optional, "\"lmvm\"",
-       [](P p, V v) { p.solver = v.s; }, kMinimize, Extra::Solver},
+      {"phase", "tau_end", Type::Float, R('(', 0, 1, ']'), Need::Required, nullptr, [](P p, V v) { p.tau_end = v.x; },
+       kDeform},
+      {"phase", "solver", Type::String, kAny, Need::Optional, "\"lmvm\"", [](P p, V v) { p.solver = v.s; }, kMinimize,
+       Extra::Solver},
       {"phase", "force_tolerance", Type::Float, R('(', 0, 1, ')'), Need::Optional, "1e-10",
        [](P p, V v) { p.force_tolerance = v.x; }, kMinimize},
       {"phase", "max_iterations", Type::Int, R('[', 1, kInf, ')'), Need::Optional, "100000",
        [](P p, V v) { p.max_iterations = v.i; }, kMinimize},
       {"phase", "energy_floor", Type::Float, kNonNegative, Need::Optional, "1e-20",
        [](P p, V v) { p.energy_floor = v.x; }, kMinimize},
-      {"phase", "petsc_options", Type::String, kAny, Need::Optional, "\"\"",
-       [](P p, V v) { p.petsc_options = v.s; }, kMinimize},
+      {"phase", "petsc_options", Type::String, kAny, Need::Optional, "\"\"", [](P p, V v) { p.petsc_options = v.s; },
+       kMinimize},
       // default 0: half the neighbor cutoff, r_max + skin / 2 (plan.cpp)
       {"phase", "migrate_distance", Type::Float, kPositive, Need::Optional, nullptr,
        [](P p, V v) { p.migrate_distance = v.x; }, kMinimize},
@@ -257,9 +255,8 @@ const std::vector<std::string>& section_names() {
 }
 
 bool is_identifier(const std::string& s) {
-  return !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) {
-    return std::isalnum(c) || c == '.' || c == '_' || c == '-';
-  });
+  return !s.empty() && std::all_of(s.begin(), s.end(),
+                                   [](unsigned char c) { return std::isalnum(c) || c == '.' || c == '_' || c == '-'; });
 }
 
 std::optional<PhaseKind> kind_from_name(const std::string& s) {
@@ -271,16 +268,26 @@ std::optional<PhaseKind> kind_from_name(const std::string& s) {
 
 const char* type_name(const toml::node& n) {
   switch (n.type()) {
-    case toml::node_type::string: return "string";
-    case toml::node_type::integer: return "integer";
-    case toml::node_type::floating_point: return "float";
-    case toml::node_type::boolean: return "boolean";
-    case toml::node_type::array: return "array";
-    case toml::node_type::table: return "table";
-    case toml::node_type::date: return "date";
-    case toml::node_type::time: return "time";
-    case toml::node_type::date_time: return "date-time";
-    case toml::node_type::none: break;
+    case toml::node_type::string:
+      return "string";
+    case toml::node_type::integer:
+      return "integer";
+    case toml::node_type::floating_point:
+      return "float";
+    case toml::node_type::boolean:
+      return "boolean";
+    case toml::node_type::array:
+      return "array";
+    case toml::node_type::table:
+      return "table";
+    case toml::node_type::date:
+      return "date";
+    case toml::node_type::time:
+      return "time";
+    case toml::node_type::date_time:
+      return "date-time";
+    case toml::node_type::none:
+      break;
   }
   return "nothing";
 }
@@ -295,8 +302,7 @@ std::string number_text(double x, Type type) {
   return buf;
 }
 
-bool convert(Type type, const Range& range, Extra extra, const toml::node& node, Value& out,
-             Problem& problem) {
+bool convert(Type type, const Range& range, Extra extra, const toml::node& node, Value& out, Problem& problem) {
   problem = {&node, "", ""};
   switch (type) {
     case Type::Int:

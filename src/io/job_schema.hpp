@@ -14,8 +14,8 @@
 namespace pardem::io::schema {
 
 enum class Type {
-  Int,        // TOML integer
-  Float,      // TOML float or integer
+  Int,    // TOML integer
+  Float,  // TOML float or integer
   Bool,
   String,
   Int3,       // array of exactly 3 integers
@@ -84,7 +84,7 @@ const std::vector<std::string>& section_names();      // job, particles, ..., sa
 
 bool is_identifier(const std::string& s);  // [A-Za-z0-9._-]+
 std::optional<PhaseKind> kind_from_name(const std::string& s);
-const char* type_name(const toml::node& n);  // "integer", "float", "string", ...
+const char* type_name(const toml::node& n);                  // "integer", "float", "string", ...
 std::string number_text(double x, Type type = Type::Float);  // as in messages: "0.1", "2e-06"
 
 // Why a value was rejected.
@@ -96,8 +96,7 @@ struct Problem {
 
 // Converts `node` to `out` if it has the type, the range and the extra property; else returns
 // false and says why in `problem`.
-bool convert(Type type, const Range& range, Extra extra, const toml::node& node, Value& out,
-             Problem& problem);
+bool convert(Type type, const Range& range, Extra extra, const toml::node& node, Value& out, Problem& problem);
 
 // Parses TOML value text ("1.5", "[1, 2]", "'s'") as the document "v = <text>"; the value is the
 // table's "v". nullopt if that is not valid TOML.

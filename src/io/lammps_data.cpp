@@ -63,8 +63,10 @@ struct Velocity {
 };
 
 [[noreturn]] void not_lammps(const std::string& path, int line, const std::vector<std::string>& w) {
-  fail(path, line, "not a LAMMPS data file: expected a header line such as '20 atoms' after the title line, "
-                   "found '" + join(w, 0) + "'");
+  fail(path, line,
+       "not a LAMMPS data file: expected a header line such as '20 atoms' after the title line, "
+       "found '" +
+           join(w, 0) + "'");
 }
 
 // One pass over the file, line by line; finish() checks what only the whole file can tell.
@@ -78,9 +80,8 @@ class Reader {
     const auto w = words_of(text.substr(0, hash));
     if (w.empty()) return;
     const std::string name = join(w, 0);
-    static const std::set<std::string> sections{"Atoms",     "Velocities", "Masses", "Ellipsoids",
-                                                "Lines",     "Triangles",  "Bodies", "Bonds",
-                                                "Angles",    "Dihedrals",  "Impropers"};
+    static const std::set<std::string> sections{"Atoms",  "Velocities", "Masses", "Ellipsoids", "Lines",    "Triangles",
+                                                "Bodies", "Bonds",      "Angles", "Dihedrals",  "Impropers"};
     if (sections.count(name) || (w.size() == 2 && w[1] == "Coeffs")) {
       section(name, hash == std::string::npos ? "" : trim(text.substr(hash + 1)));
       return;
@@ -93,10 +94,14 @@ class Reader {
       fail("unknown section '" + name + "'");
     }
     switch (section_) {
-      case Section::Header: return header(w);
-      case Section::Atoms: return atom(w);
-      case Section::Velocities: return velocity(w);
-      case Section::Skipped: return;
+      case Section::Header:
+        return header(w);
+      case Section::Atoms:
+        return atom(w);
+      case Section::Velocities:
+        return velocity(w);
+      case Section::Skipped:
+        return;
     }
   }
 
@@ -109,7 +114,8 @@ class Reader {
     if (set_.particles.empty()) fail(atoms_line_, "no particles");
     if (velocities_line_ && velocities_.size() != set_.particles.size())
       fail(velocities_line_, format("the Velocities section has %zu lines for %lld atoms (header line %d): one per "
-                                    "atom is needed", velocities_.size(), atoms_, seen_["atoms"]));
+                                    "atom is needed",
+                                    velocities_.size(), atoms_, seen_["atoms"]));
     std::map<GlobalId, int> given;  // id -> line of its velocity
     for (const auto& v : velocities_) {
       const auto it = atom_of_.find(v.id);
@@ -145,7 +151,8 @@ class Reader {
     } else if (name.size() > 7 && name.compare(name.size() - 7, 7, " Coeffs") == 0) {
       section_ = Section::Skipped;  // force-field parameters: pardem-mpi has its own contact law
     } else {
-      fail("section '" + name + "' is not supported (atom_style sphere files have Atoms, Velocities and ... "
+      fail("section '" + name +
+           "' is not supported (atom_style sphere files have Atoms, Velocities and ... "
            "Coeffs sections)");
     }
   }
@@ -155,14 +162,29 @@ class Reader {
     size_t k = 0;
     for (double d; k < w.size() && to_double(w[k], d);) ++k;
     const std::string key = join(w, k);
-    static const std::map<std::string, int> arity{
-        {"atoms", 1},          {"atom types", 1},     {"bonds", 1},          {"angles", 1},
-        {"dihedrals", 1},      {"impropers", 1},      {"ellipsoids", 1},     {"lines", 1},
-        {"triangles", 1},      {"bodies", 1},         {"bond types", 1},     {"angle types", 1},
-        {"dihedral types", 1}, {"improper types", 1}, {"xlo xhi", 2},        {"ylo yhi", 2},
-        {"zlo zhi", 2},        {"xy xz yz", 3},       {"extra bond per atom", 1},
-        {"extra angle per atom", 1},    {"extra dihedral per atom", 1},
-        {"extra improper per atom", 1}, {"extra special per atom", 1}};
+    static const std::map<std::string, int> arity{{"atoms", 1},
+                                                  {"atom types", 1},
+                                                  {"bonds", 1},
+                                                  {"angles", 1},
+                                                  {"dihedrals", 1},
+                                                  {"impropers", 1},
+                                                  {"ellipsoids", 1},
+                                                  {"lines", 1},
+                                                  {"triangles", 1},
+                                                  {"bodies", 1},
+                                                  {"bond types", 1},
+                                                  {"angle types", 1},
+                                                  {"dihedral types", 1},
+                                                  {"improper types", 1},
+                                                  {"xlo xhi", 2},
+                                                  {"ylo yhi", 2},
+                                                  {"zlo zhi", 2},
+                                                  {"xy xz yz", 3},
+                                                  {"extra bond per atom", 1},
+                                                  {"extra angle per atom", 1},
+                                                  {"extra dihedral per atom", 1},
+                                                  {"extra improper per atom", 1},
+                                                  {"extra special per atom", 1}};
     const auto it = arity.find(key);
     if (it == arity.end()) {
       if (seen_.empty()) not_lammps(path_, line_, w);
@@ -193,8 +215,7 @@ class Reader {
     if (key == "atoms") atoms_ = n;
     if (key == "atom types") types_ = n;
     // Silently dropping bonds or body data would run another system than the one in the file.
-    for (const char* u :
-         {"bonds", "angles", "dihedrals", "impropers", "ellipsoids", "lines", "triangles", "bodies"})
+    for (const char* u : {"bonds", "angles", "dihedrals", "impropers", "ellipsoids", "lines", "triangles", "bodies"})
       if (key == u && n != 0)
         fail(format("%lld %s: %s are not supported (pardem-mpi reads atom_style sphere particles only)", n, u, u));
   }
@@ -210,8 +231,10 @@ class Reader {
 
   void atom(const std::vector<std::string>& w) {
     if (w.size() != 7 && w.size() != 10)
-      fail(format("%zu columns; atom_style sphere has 7 (id type diameter density x y z) or 10 (with image "
-                  "flags ix iy iz)", w.size()));
+      fail(
+          format("%zu columns; atom_style sphere has 7 (id type diameter density x y z) or 10 (with image "
+                 "flags ix iy iz)",
+                 w.size()));
     if (static_cast<long long>(set_.particles.size()) == atoms_)
       fail(format("more atoms than the header (line %d) declares (%lld)", seen_["atoms"], atoms_));
     ParticleRecord r;
@@ -251,8 +274,7 @@ class Reader {
   }
   GlobalId id(const std::vector<std::string>& w) const {
     const long long v = integer(w, 0, "id");
-    if (v < 1 || v > 4294967295LL)
-      fail(format("column 'id': %lld is out of range (LAMMPS ids are 1..4294967295)", v));
+    if (v < 1 || v > 4294967295LL) fail(format("column 'id': %lld is out of range (LAMMPS ids are 1..4294967295)", v));
     return static_cast<GlobalId>(v);
   }
 
@@ -292,8 +314,8 @@ void write_lammps_data(const std::string& path, const ParticleSet& set, double d
   for (const auto& r : set.particles) {
     if (r.id == 0) shift = 1;
     if (!(r.density > 0) && !(density > 0))
-      throw Error(format("%s: particle %u has no density and the default density %g is not > 0", path.c_str(), r.id,
-                         density));
+      throw Error(
+          format("%s: particle %u has no density and the default density %g is not > 0", path.c_str(), r.id, density));
   }
   const std::string tmp = path + ".tmp";
   {
@@ -302,15 +324,18 @@ void write_lammps_data(const std::string& path, const ParticleSet& set, double d
     out.precision(17);
     out << "LAMMPS data file written by pardem-mpi " PARDEM_VERSION ", atom_style sphere\n\n"
         << set.particles.size() << " atoms\n1 atom types\n\n";
-    for (int a = 0; a < 3; ++a) out << "0 " << set.box[a] << " " << "xyz"[a] << "lo " << "xyz"[a] << "hi\n";
+    for (int a = 0; a < 3; ++a)
+      out << "0 " << set.box[a] << " "
+          << "xyz"[a] << "lo "
+          << "xyz"[a] << "hi\n";
     out << "\nAtoms # sphere\n\n";
     for (const auto& r : set.particles)
-      out << std::uint64_t{r.id} + shift << " 1 " << 2 * r.radius << " " << (r.density > 0 ? r.density : density)
-          << " " << r.x[0] << " " << r.x[1] << " " << r.x[2] << " 0 0 0\n";
+      out << std::uint64_t{r.id} + shift << " 1 " << 2 * r.radius << " " << (r.density > 0 ? r.density : density) << " "
+          << r.x[0] << " " << r.x[1] << " " << r.x[2] << " 0 0 0\n";
     out << "\nVelocities\n\n";
     for (const auto& r : set.particles)
-      out << std::uint64_t{r.id} + shift << " " << r.v[0] << " " << r.v[1] << " " << r.v[2] << " " << r.w[0]
-          << " " << r.w[1] << " " << r.w[2] << "\n";
+      out << std::uint64_t{r.id} + shift << " " << r.v[0] << " " << r.v[1] << " " << r.v[2] << " " << r.w[0] << " "
+          << r.w[1] << " " << r.w[2] << "\n";
     if (!out) throw Error("cannot write particle file " + path);
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) throw Error("cannot rename " + tmp + " to " + path);

@@ -73,16 +73,16 @@ ParticleSet read_particle_file(const std::string& path) {
   char head[8] = {};
   in.read(head, sizeof head);
   if (in.gcount() == 8 && std::memcmp(head, "\x89HDF\r\n\x1a\n", 8) == 0)
-    throw Error(path + " is an HDF5 file: pardem-mpi checkpoints are read by the checkpoint reader",
-                kExitCheckpoint);
+    throw Error(path + " is an HDF5 file: pardem-mpi checkpoints are read by the checkpoint reader", kExitCheckpoint);
   const std::string ext = extension_of(path);
   if (ext == "csv") return read_particle_csv(path);
   if (ext == "data" || ext == "lmp" || ext == "lammps") return read_lammps_data(path);
   in.clear();
   in.seekg(0);
   if (looks_like_lammps(in)) return read_lammps_data(path);
-  throw Error(path + ": unknown particle file format; supported are CSV particle files (.csv) and LAMMPS data "
-                     "files with atom_style sphere (.data, .lmp, .lammps, or a title line followed by 'N atoms')",
+  throw Error(path +
+                  ": unknown particle file format; supported are CSV particle files (.csv) and LAMMPS data "
+                  "files with atom_style sphere (.data, .lmp, .lammps, or a title line followed by 'N atoms')",
               kExitCheckpoint);
 }
 

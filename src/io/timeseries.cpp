@@ -3,8 +3,8 @@
 #include <cstdio>
 #include <string>
 
-#include "pardem/core/error.hpp"
 #include "hdf5_util.hpp"
+#include "pardem/core/error.hpp"
 
 namespace pardem::io {
 
@@ -33,8 +33,7 @@ void double_attribute(hid_t obj, const std::string& name, double value) {
 }
 }  // namespace
 
-TimeSeriesWriter::TimeSeriesWriter(const std::string& path, std::vector<Column> columns, bool append,
-                                   std::int64_t step)
+TimeSeriesWriter::TimeSeriesWriter(const std::string& path, std::vector<Column> columns, bool append, std::int64_t step)
     : path_(path), columns_(std::move(columns)) {
   if (append && reopen(step)) return;
   file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
@@ -148,12 +147,9 @@ void TimeSeriesWriter::write_attribute(const std::string& name, const std::strin
   string_attribute(file_, name, value);
 }
 
-void TimeSeriesWriter::write_attribute(const std::string& name, double value) {
-  double_attribute(file_, name, value);
-}
+void TimeSeriesWriter::write_attribute(const std::string& name, double value) { double_attribute(file_, name, value); }
 
-void TimeSeriesWriter::write_polar(int index,
-                                   const std::vector<std::pair<std::string, double>>& attributes,
+void TimeSeriesWriter::write_polar(int index, const std::vector<std::pair<std::string, double>>& attributes,
                                    const std::vector<std::pair<std::string, std::vector<double>>>& datasets) {
   if (H5Lexists(file_, "polar", H5P_DEFAULT) <= 0) {
     hid_t g = H5Gcreate2(file_, "polar", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);

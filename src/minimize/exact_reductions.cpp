@@ -17,7 +17,6 @@ namespace {
 
 ExactOpCounts g_counts{};
 
-
 void count(ExactOp op) { ++g_counts[static_cast<std::size_t>(op)]; }
 
 // A non-finite entry makes the sum NaN (as a floating-point sum would; the solvers test for it).
@@ -103,10 +102,16 @@ void norm_of(Vec x, NormType type, PetscReal* z) {
   ReadArray a(x);
   const Comm comm = comm_of(x);
   switch (type) {
-    case NORM_1: z[0] = exact_sum_abs(comm, a.data(), a.size()); break;
+    case NORM_1:
+      z[0] = exact_sum_abs(comm, a.data(), a.size());
+      break;
     case NORM_2:
-    case NORM_FROBENIUS: z[0] = std::sqrt(exact_sum_squares(comm, a.data(), a.size())); break;
-    case NORM_INFINITY: z[0] = max_abs(comm, a.data(), a.size()); break;
+    case NORM_FROBENIUS:
+      z[0] = std::sqrt(exact_sum_squares(comm, a.data(), a.size()));
+      break;
+    case NORM_INFINITY:
+      z[0] = max_abs(comm, a.data(), a.size());
+      break;
     case NORM_1_AND_2:
       z[0] = exact_sum_abs(comm, a.data(), a.size());
       z[1] = std::sqrt(exact_sum_squares(comm, a.data(), a.size()));
@@ -206,8 +211,7 @@ PetscErrorCode exact_vec_duplicate(Vec x, Vec* y) {
 template <class F>
 void set_op(Vec v, std::size_t offset, F* f) {
   const auto slot = static_cast<VecOperation>(offset / sizeof(void (*)(void)));
-  if (VecSetOperation(v, slot, reinterpret_cast<void (*)(void)>(f)))
-    throw Error("PETSc: VecSetOperation failed");
+  if (VecSetOperation(v, slot, reinterpret_cast<void (*)(void)>(f))) throw Error("PETSc: VecSetOperation failed");
 }
 
 }  // namespace
@@ -224,9 +228,7 @@ double exact_sum_abs(const Comm& comm, const double* a, std::size_t n) {
   return reduce(comm, acc);
 }
 
-double exact_sum_squares(const Comm& comm, const double* a, std::size_t n) {
-  return exact_dot(comm, a, a, n);
-}
+double exact_sum_squares(const Comm& comm, const double* a, std::size_t n) { return exact_dot(comm, a, a, n); }
 
 double max_abs(const Comm& comm, const double* a, std::size_t n) {
   double m = 0.0;
@@ -235,10 +237,9 @@ double max_abs(const Comm& comm, const double* a, std::size_t n) {
 }
 
 const char* exact_op_name(ExactOp op) {
-  static const char* names[] = {"VecDot",         "VecTDot",        "VecMDot",  "VecMTDot",
-                                "VecNorm",        "VecDotBegin",    "VecTDotBegin",
-                                "VecNormBegin",   "VecMDotBegin",   "VecMTDotBegin",
-                                "VecSum",         "VecDotNorm2"};
+  static const char* names[] = {"VecDot",       "VecTDot",       "VecMDot",      "VecMTDot",
+                                "VecNorm",      "VecDotBegin",   "VecTDotBegin", "VecNormBegin",
+                                "VecMDotBegin", "VecMTDotBegin", "VecSum",       "VecDotNorm2"};
   return names[static_cast<std::size_t>(op)];
 }
 

@@ -13,16 +13,15 @@
 namespace pardem::minimize {
 
 namespace {
-constexpr int kDelay = 5;             // N_delay: steps downhill before dt grows
-constexpr double kGrow = 1.1;         // f_inc
-constexpr double kShrink = 0.5;       // f_dec
-constexpr double kAlphaStart = 0.1;   // alpha_start
-constexpr double kAlphaShrink = 0.99; // f_alpha
-constexpr long kMaxUphill = 2000;     // N_negative,max: consecutive uphill steps before giving up
+constexpr int kDelay = 5;              // N_delay: steps downhill before dt grows
+constexpr double kGrow = 1.1;          // f_inc
+constexpr double kShrink = 0.5;        // f_dec
+constexpr double kAlphaStart = 0.1;    // alpha_start
+constexpr double kAlphaShrink = 0.99;  // f_alpha
+constexpr long kMaxUphill = 2000;      // N_negative,max: consecutive uphill steps before giving up
 }  // namespace
 
-Result solve_fire(const Comm& comm, Objective& objective, const Settings& s, Monitor monitor,
-                  void* monitor_ctx) {
+Result solve_fire(const Comm& comm, Objective& objective, const Settings& s, Monitor monitor, void* monitor_ctx) {
   const std::size_t n = 3 * objective.n_owned();
   std::vector<double> u(n, 0.0), v(n, 0.0), grad(n);
   const double particles = static_cast<double>(comm.sum(static_cast<std::int64_t>(objective.n_owned())));
@@ -41,13 +40,22 @@ Result solve_fire(const Comm& comm, Objective& objective, const Settings& s, Mon
     r.iterations = it;
     if (monitor) monitor(monitor_ctx, it, r.evaluations, r.residual());
     // (below the energy floor first: a packing that lost every contact has F = 0 too)
-    if (r.energy < s.energy_floor * particles) { r.stop = Stop::Unjammed; break; }
+    if (r.energy < s.energy_floor * particles) {
+      r.stop = Stop::Unjammed;
+      break;
+    }
     if (r.max_force == 0.0 || (r.force_scale > 0 && r.residual() < s.force_tolerance)) {
       r.stop = Stop::Converged;
       break;
     }
-    if (it >= s.max_iterations) { r.stop = Stop::MaxIterations; break; }
-    if (it > 0 && objective.wants_new_reference()) { r.stop = Stop::NewReference; break; }
+    if (it >= s.max_iterations) {
+      r.stop = Stop::MaxIterations;
+      break;
+    }
+    if (it > 0 && objective.wants_new_reference()) {
+      r.stop = Stop::NewReference;
+      break;
+    }
     // Power P = F . v with F = -grad.
     const double power = -exact_dot(comm, grad.data(), v.data(), n);
     if (power > 0) {
@@ -58,12 +66,19 @@ Result solve_fire(const Comm& comm, Objective& objective, const Settings& s, Mon
       }
     } else {
       downhill = 0;
-      if (++uphill > kMaxUphill) { r.stop = Stop::Other; r.detail = "FIRE: no downhill step"; break; }
+      if (++uphill > kMaxUphill) {
+        r.stop = Stop::Other;
+        r.detail = "FIRE: no downhill step";
+        break;
+      }
       if (it >= kDelay) {
         dt = std::max(dt * kShrink, dt_min);
         alpha = kAlphaStart;
       }
-      for (std::size_t i = 0; i < n; ++i) { u[i] -= 0.5 * dt * v[i]; v[i] = 0.0; }
+      for (std::size_t i = 0; i < n; ++i) {
+        u[i] -= 0.5 * dt * v[i];
+        v[i] = 0.0;
+      }
     }
     for (std::size_t i = 0; i < n; ++i) v[i] -= dt * grad[i];
     const double v_norm = std::sqrt(exact_sum_squares(comm, v.data(), n));

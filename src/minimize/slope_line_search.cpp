@@ -17,7 +17,7 @@ namespace pardem::minimize {
 
 namespace {
 
-constexpr double kSigma = 0.1;   // curvature tolerance (CG needs a fairly exact search)
+constexpr double kSigma = 0.1;  // curvature tolerance (CG needs a fairly exact search)
 constexpr int kMaxEvaluations = 40;
 
 struct SlopeData {

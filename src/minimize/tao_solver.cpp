@@ -23,7 +23,7 @@ struct Context {
   double particles = 0;  // global particle count
   long evaluations = 0;
   double last_energy = 0, last_scale = 0;  // of the last evaluation
-  Vec scratch = nullptr;                     // a gradient for re-evaluations
+  Vec scratch = nullptr;                   // a gradient for re-evaluations
   Stop stop = Stop::Other;
   double max_force = 0, force_scale = 0;
 };
@@ -97,9 +97,7 @@ class TaoHandle {
 
 class VecHandle {
  public:
-  VecHandle(MPI_Comm comm, PetscInt local) {
-    check(VecCreateMPI(comm, local, PETSC_DETERMINE, &v_), "VecCreateMPI");
-  }
+  VecHandle(MPI_Comm comm, PetscInt local) { check(VecCreateMPI(comm, local, PETSC_DETERMINE, &v_), "VecCreateMPI"); }
   ~VecHandle() { VecDestroy(&v_); }
   Vec get() const { return v_; }
 
@@ -109,8 +107,7 @@ class VecHandle {
 
 }  // namespace
 
-Result solve_tao(const Comm& comm, Objective& objective, const Settings& s, Monitor monitor,
-                 void* monitor_ctx) {
+Result solve_tao(const Comm& comm, Objective& objective, const Settings& s, Monitor monitor, void* monitor_ctx) {
   ensure_petsc();
   // TAO 3.18's default diagonal Broyden scaling of the LMVM matrix converges slowly here (spring
   // lattice of the tests: 1447 iterations to 1e-10 against 72 with the scalar scaling); the job's
@@ -131,8 +128,7 @@ Result solve_tao(const Comm& comm, Objective& objective, const Settings& s, Moni
   TaoHandle tao(comm.raw());
   check(TaoSetType(tao.get(), s.solver == Solver::Lmvm ? TAOLMVM : TAOBNCG), "TaoSetType");
   check(TaoSetSolution(tao.get(), x.get()), "TaoSetSolution");
-  check(TaoSetObjectiveAndGradient(tao.get(), nullptr, energy_and_gradient, &c),
-        "TaoSetObjectiveAndGradient");
+  check(TaoSetObjectiveAndGradient(tao.get(), nullptr, energy_and_gradient, &c), "TaoSetObjectiveAndGradient");
   check(TaoSetConvergenceTest(tao.get(), convergence_test, &c), "TaoSetConvergenceTest");
   check(TaoSetMaximumIterations(tao.get(), static_cast<PetscInt>(s.max_iterations)), "TaoSetMaximumIterations");
   check(TaoSetMaximumFunctionEvaluations(tao.get(), PETSC_MAX_INT), "TaoSetMaximumFunctionEvaluations");
@@ -149,8 +145,10 @@ Result solve_tao(const Comm& comm, Objective& objective, const Settings& s, Moni
   check(TaoGetIterationNumber(tao.get(), &its), "TaoGetIterationNumber");
   Result r;
   r.stop = c.stop;
-  if (reason == TAO_DIVERGED_LS_FAILURE) r.stop = Stop::LineSearchFailed;
-  else if (reason != TAO_CONVERGED_USER && reason != TAO_DIVERGED_MAXITS) r.stop = Stop::Other;
+  if (reason == TAO_DIVERGED_LS_FAILURE)
+    r.stop = Stop::LineSearchFailed;
+  else if (reason != TAO_CONVERGED_USER && reason != TAO_DIVERGED_MAXITS)
+    r.stop = Stop::Other;
   r.detail = TaoConvergedReasons[reason];
   r.iterations = its;
   // Leave the objective at the solution (a line search may have ended on another trial point).

@@ -4,11 +4,9 @@
 
 namespace pardem::minimize {
 
-Result solve_tao(const Comm& comm, Objective& objective, const Settings& s, Monitor monitor,
-                 void* monitor_ctx);
+Result solve_tao(const Comm& comm, Objective& objective, const Settings& s, Monitor monitor, void* monitor_ctx);
 // Registers (once) and names the slope-only line search of slope_line_search.cpp.
 const char* slope_line_search();
-Result solve_fire(const Comm& comm, Objective& objective, const Settings& s, Monitor monitor,
-                  void* monitor_ctx);
+Result solve_fire(const Comm& comm, Objective& objective, const Settings& s, Monitor monitor, void* monitor_ctx);
 
 }  // namespace pardem::minimize

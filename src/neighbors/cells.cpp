@@ -19,8 +19,7 @@ std::uint64_t spread3(std::uint64_t x) {
 }  // namespace
 
 std::uint64_t spatial_key(const FixedPos& p, GlobalId gid) {
-  const std::uint64_t m = spread3(p.c[0] >> 54) | (spread3(p.c[1] >> 54) << 1) |
-                          (spread3(p.c[2] >> 54) << 2);
+  const std::uint64_t m = spread3(p.c[0] >> 54) | (spread3(p.c[1] >> 54) << 1) | (spread3(p.c[2] >> 54) << 2);
   return (m << 32) | gid;
 }
 
@@ -34,15 +33,15 @@ int CellGrid::local_cell(const FixedPos& p) const {
   return l[0] + nlocal[0] * (l[1] + nlocal[1] * l[2]);
 }
 
-void build_cells(const ParticleStore& s, const Box& box, double cutoff,
-                 const std::array<double, 3>& begin, const std::array<double, 3>& width,
-                 const std::array<double, 3>& halo, CellGrid& g) {
+void build_cells(const ParticleStore& s, const Box& box, double cutoff, const std::array<double, 3>& begin,
+                 const std::array<double, 3>& width, const std::array<double, 3>& halo, CellGrid& g) {
   for (int a = 0; a < 3; ++a) {
     const int n = static_cast<int>(std::floor(box.length(a) / cutoff));
     if (n < 3) {
-      throw Error(format("box length along %c (%.6g) is less than three neighbor cutoffs "
-                         "(3 x %.6g): the periodic box is too small for these particles",
-                         "xyz"[a], box.length(a), cutoff));
+      throw Error(
+          format("box length along %c (%.6g) is less than three neighbor cutoffs "
+                 "(3 x %.6g): the periodic box is too small for these particles",
+                 "xyz"[a], box.length(a), cutoff));
     }
     g.ncell[a] = n;
     const double lo = begin[a] - halo[a], hi = begin[a] + width[a] + halo[a];
@@ -66,8 +65,10 @@ void build_cells(const ParticleStore& s, const Box& box, double cutoff,
     const int c = g.local_cell(s.pos[i]);
     if (c < 0) {
       const Vec3 x = box.position(s.pos[i]);
-      throw Error(format("internal: particle %u at (%.6g, %.6g, %.6g) lies outside this rank's "
-                         "cell range", s.gid[i], x[0], x[1], x[2]));
+      throw Error(
+          format("internal: particle %u at (%.6g, %.6g, %.6g) lies outside this rank's "
+                 "cell range",
+                 s.gid[i], x[0], x[1], x[2]));
     }
     cell_of[i] = c;
     ++g.cell_begin[c + 1];

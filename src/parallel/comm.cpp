@@ -77,7 +77,10 @@ std::vector<char> Comm::gather_bytes(const std::vector<char>& mine) const {
   if (root()) {
     displs.resize(size_);
     int total = 0;
-    for (int r = 0; r < size_; ++r) { displs[r] = total; total += counts[r]; }
+    for (int r = 0; r < size_; ++r) {
+      displs[r] = total;
+      total += counts[r];
+    }
     all.resize(total);
   }
   MPI_Gatherv(mine.data(), n, MPI_CHAR, all.data(), counts.data(), displs.data(), MPI_CHAR, 0, comm_);
@@ -113,8 +116,7 @@ void Comm::alltoallv_bytes(const void* send, const std::vector<std::int64_t>& se
   std::vector<int> scount, sdisp, rcount, rdisp;
   to_int_layout(send_bytes, scount, sdisp);
   to_int_layout(recv_bytes, rcount, rdisp);
-  MPI_Alltoallv(send, scount.data(), sdisp.data(), MPI_BYTE, recv, rcount.data(), rdisp.data(),
-                MPI_BYTE, comm_);
+  MPI_Alltoallv(send, scount.data(), sdisp.data(), MPI_BYTE, recv, rcount.data(), rdisp.data(), MPI_BYTE, comm_);
 }
 
 std::int64_t Comm::exscan(std::int64_t x) const {

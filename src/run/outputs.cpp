@@ -102,8 +102,7 @@ void Outputs::polar(const Engine& engine, size_t phase, double tau, const PolarD
   ScopedTimer t(timers_, Section::IO);
   auto vec = [](const auto& a) { return std::vector<double>(a.begin(), a.end()); };
   series_->write_polar(
-      index,
-      {{"tau", tau}, {"t", engine.time()}, {"step", double(engine.step_count())}, {"phase", double(phase)}},
+      index, {{"tau", tau}, {"t", engine.time()}, {"step", double(engine.step_count())}, {"phase", double(phase)}},
       {{"theta", vec(p.theta)},
        {"count", vec(p.count)},
        {"density", vec(p.density)},

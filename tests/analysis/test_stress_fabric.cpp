@@ -19,8 +19,9 @@ TEST(StressFabric, CompressedCubicLattice) {
   const int n = 6;
   const double r = 1.0, delta = 0.02, d = 2 * r - delta, kn = 1e5;
   Comm comm;
-  Simulation sim(comm, test::particle_job(dir, "lattice", Vec3(n * d, n * d, n * d),
-                                          test::cubic_lattice(n, r, d), test::paper_law(0.1) + kStatic),
+  Simulation sim(comm,
+                 test::particle_job(dir, "lattice", Vec3(n * d, n * d, n * d), test::cubic_lattice(n, r, d),
+                                    test::paper_law(0.1) + kStatic),
                  test::quiet_options());
   sim.evaluate_forces(true);
   const GlobalQuantities g = sim.measure();
@@ -54,8 +55,8 @@ TEST(StressFabric, AnisotropicLattice) {
   auto p = test::cubic_lattice(n, 1.0, dx);
   for (auto& q : p) q.x[2] *= dz / dx;
   Comm comm;
-  Simulation sim(comm, test::particle_job(dir, "aniso", Vec3(n * dx, n * dx, n * dz), p,
-                                          test::paper_law(0.1) + kStatic),
+  Simulation sim(comm,
+                 test::particle_job(dir, "aniso", Vec3(n * dx, n * dx, n * dz), p, test::paper_law(0.1) + kStatic),
                  test::quiet_options());
   sim.evaluate_forces(true);
   const GlobalQuantities g = sim.measure();

@@ -21,7 +21,7 @@ std::string body(double dt, double mu, double gamma_n, double gamma_t) {
 }
 
 struct Collision {
-  double tc = 0;   // contact duration, from the interpolated zero crossings of the overlap
+  double tc = 0;             // contact duration, from the interpolated zero crossings of the overlap
   Vec3 dv_before, dv_after;  // relative velocity v0 - v1
   Vec3 dw_after;             // a0 w0 + a1 w1 after (for the contact-point velocity)
 };
@@ -76,10 +76,11 @@ TEST_F(TwoParticle, NormalImpactGivesAnalyticContactTimeAndRestitution) {
       const double gap = 0.01;  // surface gap at the start
       const Vec3 d(pr[0] + pr[1] + gap, 0, 0);
       Comm comm;
-      Simulation sim(comm, test::particle_job(dir_, "normal", Vec3(20, 20, 20),
-                                              test::pair_of(pr[0], pr[1], Vec3(10, 10, 10), d,
-                                                            Vec3(-speed / 2, 0, 0), Vec3(speed / 2, 0, 0)),
-                                              body(dt, 0.1, 100, 20)),
+      Simulation sim(comm,
+                     test::particle_job(dir_, "normal", Vec3(20, 20, 20),
+                                        test::pair_of(pr[0], pr[1], Vec3(10, 10, 10), d, Vec3(-speed / 2, 0, 0),
+                                                      Vec3(speed / 2, 0, 0)),
+                                        body(dt, 0.1, 100, 20)),
                      test::quiet_options());
       const Collision c = collide(sim, pr[0], pr[1]);
       const double en = -c.dv_after[0] / c.dv_before[0];
@@ -101,10 +102,11 @@ TEST_F(TwoParticle, ObliqueImpactReproducesTangentialRestitutionTable) {
   for (int k = 0; k < 10; ++k) {
     const double vt = psi[k] * 0.1 * vn;
     Comm comm;
-    Simulation sim(comm, test::particle_job(dir_, "oblique", Vec3(20, 20, 20),
-                                            test::pair_of(1, 1, Vec3(10, 10, 10), Vec3(2.0 + 1e-5, 0, 0),
-                                                          Vec3(-vn / 2, vt / 2, 0), Vec3(vn / 2, -vt / 2, 0)),
-                                            body(tc / 4000.0, 0.1, 100, 20)),
+    Simulation sim(comm,
+                   test::particle_job(dir_, "oblique", Vec3(20, 20, 20),
+                                      test::pair_of(1, 1, Vec3(10, 10, 10), Vec3(2.0 + 1e-5, 0, 0),
+                                                    Vec3(-vn / 2, vt / 2, 0), Vec3(vn / 2, -vt / 2, 0)),
+                                      body(tc / 4000.0, 0.1, 100, 20)),
                    test::quiet_options());
     const Collision c = collide(sim, 1, 1);
     const Vec3 n(1, 0, 0);
@@ -122,10 +124,11 @@ TEST_F(TwoParticle, StickingLimitWithoutTangentialDamping) {
   const double tc = contact::normal_timing(law, mass(1), mass(1)).tc;
   const double vn = 1e-3, vt = 1e-4;
   Comm comm;
-  Simulation sim(comm, test::particle_job(dir_, "stick", Vec3(20, 20, 20),
-                                          test::pair_of(1, 1, Vec3(10, 10, 10), Vec3(2.0 + 1e-5, 0, 0),
-                                                        Vec3(-vn / 2, vt / 2, 0), Vec3(vn / 2, -vt / 2, 0)),
-                                          body(tc / 4000.0, 10.0, 0, 0)),
+  Simulation sim(comm,
+                 test::particle_job(dir_, "stick", Vec3(20, 20, 20),
+                                    test::pair_of(1, 1, Vec3(10, 10, 10), Vec3(2.0 + 1e-5, 0, 0),
+                                                  Vec3(-vn / 2, vt / 2, 0), Vec3(vn / 2, -vt / 2, 0)),
+                                    body(tc / 4000.0, 10.0, 0, 0)),
                  test::quiet_options());
   const Collision c = collide(sim, 1, 1);
   const Vec3 vct = c.dv_after + Vec3(1, 0, 0).cross(c.dw_after);
@@ -153,10 +156,11 @@ TEST_F(TwoParticle, StickingRestitutionIsUnbiasedAtCoarseSteps) {
     for (int k = 0; k < phases; ++k) {
       const double gap = 1e-5 + vn * dt * k / phases;  // shifts the onset inside a step
       Comm comm;
-      Simulation sim(comm, test::particle_job(dir_, "stick-coarse", Vec3(20, 20, 20),
-                                              test::pair_of(1, 1, Vec3(10, 10, 10), Vec3(2.0 + gap, 0, 0),
-                                                            Vec3(-vn / 2, vt / 2, 0), Vec3(vn / 2, -vt / 2, 0)),
-                                              body(dt, 10.0, 0, 0)),
+      Simulation sim(comm,
+                     test::particle_job(dir_, "stick-coarse", Vec3(20, 20, 20),
+                                        test::pair_of(1, 1, Vec3(10, 10, 10), Vec3(2.0 + gap, 0, 0),
+                                                      Vec3(-vn / 2, vt / 2, 0), Vec3(vn / 2, -vt / 2, 0)),
+                                        body(dt, 10.0, 0, 0)),
                      test::quiet_options());
       const Collision c = collide(sim, 1, 1);
       const Vec3 vct = c.dv_after + Vec3(1, 0, 0).cross(c.dw_after);

@@ -69,7 +69,7 @@ TEST(FixedPoint, WrapMinimumImageAndSlabs) {
   EXPECT_EQ(frac_to_fixed(1.25), std::uint64_t(1) << 62);   // wrapped
   EXPECT_EQ(frac_to_fixed(-0.75), std::uint64_t(1) << 62);  // wrapped
   const std::uint64_t a = frac_to_fixed(0.01), b = frac_to_fixed(0.99);
-  EXPECT_NEAR(fixed_delta(a, b) * kTwoPowMinus64, 0.02, 1e-15);   // through the periodic face
+  EXPECT_NEAR(fixed_delta(a, b) * kTwoPowMinus64, 0.02, 1e-15);  // through the periodic face
   EXPECT_NEAR(fixed_delta(b, a) * kTwoPowMinus64, -0.02, 1e-15);
   const Box box(Vec3(10, 20, 30));
   const Vec3 d = box.separation(box.fixed(Vec3(0.1, 19.9, 15)), box.fixed(Vec3(9.9, 0.1, 14)));
@@ -130,8 +130,8 @@ TEST(StrainPath, CosineCycleAndAmplitudes) {
   EXPECT_EQ(c.lengths(0.3)[0], 10.0);
   EXPECT_NEAR(c.strain_rate(0.0)[2], 0.0, 1e-15);
   EXPECT_NEAR(c.strain_rate(0.5)[2], 0.0, 1e-15);
-  EXPECT_GT(c.strain_rate(0.25)[2], 0.0);   // compression
-  EXPECT_LT(c.strain_rate(0.75)[2], 0.0);   // extension
+  EXPECT_GT(c.strain_rate(0.25)[2], 0.0);  // compression
+  EXPECT_LT(c.strain_rate(0.75)[2], 0.0);  // extension
   // physics.md 3: with v0 = 0.66, tau = 0.17 gives eps_zz of about 5 %.
   EXPECT_NEAR(engineering_strain(c.lengths(0.17), c.L0)[2], 0.0505, 5e-4);
   EXPECT_NEAR(deviatoric_strain(Vec3(0, 0, 0.05)), 0.05, 1e-15);

@@ -13,12 +13,12 @@ namespace {
 // A compressed 4 x 4 x 4 lattice (overlap 0.01) with small random velocities: every contact
 // stays closed, so the dynamics is smooth (linear springs, dashpots, sticking friction, rotation)
 // and the global error shows the scheme's order without contact-onset kinks.
-io::Job lattice_job(const std::string& dir, const std::string& name, double dt, double mu,
-                    double gamma_n, double gamma_t, double bt, double br, double speed,
-                    double delta = 0.01, const char* integrator = "predictor") {
+io::Job lattice_job(const std::string& dir, const std::string& name, double dt, double mu, double gamma_n,
+                    double gamma_t, double bt, double br, double speed, double delta = 0.01,
+                    const char* integrator = "predictor") {
   std::ostringstream s;
-  s << test::paper_law(mu, gamma_n, gamma_t) << "[damping]\ntranslational = " << bt
-    << "\nrotational = " << br << "\n[time]\ndt = " << dt << "\nintegrator = \"" << integrator << "\""
+  s << test::paper_law(mu, gamma_n, gamma_t) << "[damping]\ntranslational = " << bt << "\nrotational = " << br
+    << "\n[time]\ndt = " << dt << "\nintegrator = \"" << integrator << "\""
     << "\n[neighbors]\nskin = 0.1\n[[phase]]\nname = \"run\"\nkind = \"relax\"\nduration = 100.0\n";
   const double d = 2.0 - delta;
   return test::particle_job(dir, name, Vec3(4 * d, 4 * d, 4 * d), test::cubic_lattice(4, 1.0, d, speed), s.str());
@@ -63,7 +63,8 @@ TEST(Integrator, SecondOrderWithDissipativeForces) {
     EXPECT_NEAR(ev[k] / ev[k + 1], 4.0, 0.6) << "velocity error ratio at dt = tc/" << per_tc[k];
   }
   if (getenv("PARDEM_TEST_VERBOSE"))
-    for (int k = 0; k < 4; ++k) printf("dt = tc/%d: position error %.3e, velocity error %.3e\n", per_tc[k], ex[k], ev[k]);
+    for (int k = 0; k < 4; ++k)
+      printf("dt = tc/%d: position error %.3e, velocity error %.3e\n", per_tc[k], ex[k], ev[k]);
 }
 
 // The usual DEM scheme (dashpots from the half-step velocity: time.integrator = "half-step", as in
@@ -74,7 +75,8 @@ TEST(Integrator, HalfStepDashpotsAreFirstOrder) {
   // Strong (still underdamped: eta/omega0 = 0.024) dissipation, so that its error dominates.
   auto run = [&](int per_tc, const char* integrator) {
     Comm comm;
-    Simulation sim(comm, lattice_job(dir, "order", t_end / (5 * per_tc), 10.0, 1000, 200, 1000, 200, 1e-4, 0.01, integrator),
+    Simulation sim(comm,
+                   lattice_job(dir, "order", t_end / (5 * per_tc), 10.0, 1000, 200, 1000, 200, 1e-4, 0.01, integrator),
                    test::quiet_options());
     return std::make_pair(run_steps(sim, 5 * per_tc), sim.box());
   };

@@ -22,9 +22,7 @@ using pardem::GlobalId;
 using pardem::Vec3;
 using namespace pardem::io;
 
-std::string fixture(const std::string& name) {
-  return std::string(PARDEM_SOURCE_DIR) + "/tests/io/particles/" + name;
-}
+std::string fixture(const std::string& name) { return std::string(PARDEM_SOURCE_DIR) + "/tests/io/particles/" + name; }
 
 // The message of the Error a read throws (which must carry the particle-file exit status).
 template <class Read>
@@ -243,8 +241,7 @@ TEST(LammpsData, EachMistakeNamesItsLineAndReason) {
       {"velocity_unknown_id", "18: velocity for id 5, which is not in the Atoms section"},
       {"velocity_twice", "18: second velocity for id 1 (first on line 17)"},
       {"velocity_columns", "18: 4 columns; atom_style sphere velocities have 7 (id vx vy vz wx wy wz)"},
-      {"velocity_count",
-       "15: the Velocities section has 1 lines for 2 atoms (header line 3): one per atom is needed"},
+      {"velocity_count", "15: the Velocities section has 1 lines for 2 atoms (header line 3): one per atom is needed"},
       {"velocity_non_numeric", "18: column 'wy': 'nan?' is not a number"},
       {"no_atoms_section", "13: no Atoms section"},
       {"other_section",
@@ -263,15 +260,19 @@ TEST(LammpsData, EachMistakeNamesItsLineAndReason) {
 TEST_F(ParticleFiles, RefusesWhatIsNoLammpsDataFile) {
   const std::string csv = fixture("particles.csv");
   EXPECT_EQ(error_of(read_lammps_data, csv),
-            csv + ":2: not a LAMMPS data file: expected a header line such as '20 atoms' after the title line, "
-                  "found 'id,radius,x,y,z,vx,vy,vz,wx,wy,wz'");
+            csv +
+                ":2: not a LAMMPS data file: expected a header line such as '20 atoms' after the title line, "
+                "found 'id,radius,x,y,z,vx,vy,vz,wx,wy,wz'");
   const std::string notes = fixture("notes.txt");
   EXPECT_EQ(error_of(read_lammps_data, notes),
-            notes + ":2: not a LAMMPS data file: expected a header line such as '20 atoms' after the title line, "
-                    "found 'that are not in any format'");
+            notes +
+                ":2: not a LAMMPS data file: expected a header line such as '20 atoms' after the title line, "
+                "found 'that are not in any format'");
   const std::string empty = fixture("empty.data");
   EXPECT_EQ(error_of(read_lammps_data, empty), empty + ":1: empty file: not a LAMMPS data file");
-  const std::string bin = write("image.data", std::string("\x7f" "ELF\x02\x01\x01\0\0\0", 10));
+  const std::string bin = write("image.data", std::string("\x7f"
+                                                          "ELF\x02\x01\x01\0\0\0",
+                                                          10));
   EXPECT_EQ(error_of(read_lammps_data, bin), bin + ":1: binary content: not a LAMMPS data file");
   const std::string h5 = write("state.data", std::string("\x89HDF\r\n\x1a\n\0\0\0\0", 12));
   EXPECT_EQ(error_of(read_lammps_data, h5), h5 + ":2: binary content: not a LAMMPS data file");

@@ -52,8 +52,8 @@ class SpringLattice : public minimize::Objective {
   // Positions of all nodes (reference + u), every rank.
   std::vector<double> positions(const double* u) const {
     std::vector<double> all(ref_.size());
-    MPI_Allgatherv(u, counts_[comm_.rank()], MPI_DOUBLE, all.data(), counts_.data(),
-                   displs_.data(), MPI_DOUBLE, comm_.raw());
+    MPI_Allgatherv(u, counts_[comm_.rank()], MPI_DOUBLE, all.data(), counts_.data(), displs_.data(), MPI_DOUBLE,
+                   comm_.raw());
     for (std::size_t i = 0; i < all.size(); ++i) all[i] += ref_[i];
     return all;
   }

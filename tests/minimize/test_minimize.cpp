@@ -73,8 +73,7 @@ void check_solver(minimize::Solver solver) {
   EXPECT_EQ(single.result.evaluations, all.result.evaluations);
   EXPECT_EQ(0, std::memcmp(&single.result.energy, &all.result.energy, sizeof(double)));
   ASSERT_EQ(single.positions.size(), all.positions.size());
-  EXPECT_EQ(0, std::memcmp(single.positions.data(), all.positions.data(),
-                           single.positions.size() * sizeof(double)))
+  EXPECT_EQ(0, std::memcmp(single.positions.data(), all.positions.data(), single.positions.size() * sizeof(double)))
       << "the minimised lattice differs between 1 rank and this rank count";
 }
 
@@ -89,7 +88,10 @@ TEST(Minimize, FireReachesTheAnalyticMinimumBitwiseOnAnyRankCount) { check_solve
 TEST(Minimize, EveryReductionTheTaoSolversCallIsExact) {
   minimize::ensure_petsc();
   ASSERT_EQ(0, PetscLogDefaultBegin());
-  struct Pair { const char* event; minimize::ExactOp op; };
+  struct Pair {
+    const char* event;
+    minimize::ExactOp op;
+  };
   const Pair pairs[] = {{"VecDot", minimize::ExactOp::Dot},   {"VecTDot", minimize::ExactOp::TDot},
                         {"VecMDot", minimize::ExactOp::MDot}, {"VecMTDot", minimize::ExactOp::MTDot},
                         {"VecNorm", minimize::ExactOp::Norm}, {"VecDotNorm2", minimize::ExactOp::DotNorm2}};

@@ -6,9 +6,9 @@
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
+#include <dirent.h>
 #include <algorithm>
 #include <cstring>
-#include <dirent.h>
 
 #include "../support/scenes.hpp"
 

@@ -19,8 +19,9 @@ constexpr double kMass1 = 2000.0 * 4.0 / 3.0 * M_PI;  // r = 1
 
 std::string lattice_body(const std::string& time, double mu, double gamma, const std::string& extra = "") {
   std::ostringstream s;
-  s << test::paper_law(mu, gamma, gamma / 5) << "[damping]\ntranslational = " << gamma
-    << "\nrotational = " << gamma / 5 << "\n[time]\n" << time << "\n[neighbors]\nskin = 0.1\n"
+  s << test::paper_law(mu, gamma, gamma / 5) << "[damping]\ntranslational = " << gamma << "\nrotational = " << gamma / 5
+    << "\n[time]\n"
+    << time << "\n[neighbors]\nskin = 0.1\n"
     << extra << "[[phase]]\nname = \"run\"\nkind = \"relax\"\nduration = 1000.0\n";
   return s.str();
 }
@@ -75,8 +76,11 @@ TEST(Stability, StableBelowTheBoundRefusedAboveDetectedWhenForced) {
     RunOptions o = test::quiet_options();
     o.write_files = true;
     o.output_dir = out;
-    Simulation sim(comm, lattice(dir, "forced", lattice_body("dt = " + std::to_string(4.0 * b), 0.1, 100,
-                                                             "[safety]\nallow_unstable_dt = true\n")), o);
+    Simulation sim(
+        comm,
+        lattice(dir, "forced",
+                lattice_body("dt = " + std::to_string(4.0 * b), 0.1, 100, "[safety]\nallow_unstable_dt = true\n")),
+        o);
     sim.run();
   });
   EXPECT_NE(blown.find("numerical blow-up"), std::string::npos) << blown;
@@ -97,13 +101,15 @@ TEST(Stability, LargeOverlapsAreDetected) {
          << "[[phase]]\nname = \"run\"\nkind = \"relax\"\nduration = 10.0\n";
     const std::string m = message_of([&] {
       Comm comm;
-      Simulation sim(comm, test::particle_job(dir, "insert", Vec3(20, 20, 20),
-                                              test::pair_of(1.0, 0.8, Vec3(10, 10, 10), Vec3(1.8 - 0.56, 0, 0)), body.str()),
+      Simulation sim(comm,
+                     test::particle_job(dir, "insert", Vec3(20, 20, 20),
+                                        test::pair_of(1.0, 0.8, Vec3(10, 10, 10), Vec3(1.8 - 0.56, 0, 0)), body.str()),
                      test::quiet_options());
       sim.run();
     });
     EXPECT_NE(m.find("particles 0 and 1 overlap by 0.56 = 0.7 of the smaller radius (limit safety.max_overlap = 0.6)"),
-              std::string::npos) << "message: " << m;
+              std::string::npos)
+        << "message: " << m;
   }
   std::ostringstream s;
   s << "[job]\nname = \"squeeze\"\noutput = \"" << dir << "/out\"\n"
@@ -156,8 +162,9 @@ TEST(Stability, LongUndampedRunHasBoundedEnergyError) {
     s << test::paper_law(0.0, 0, 0) << "[time]\ndt = " << dt << "\n[neighbors]\nskin = 0.1\n"
       << "[[phase]]\nname = \"run\"\nkind = \"relax\"\nduration = 400.0\n";
     Comm comm;
-    Simulation sim(comm, test::particle_job(dir, "long", Vec3(3 * c, 3 * c, 3 * c), test::fcc_lattice(3, 1.0, d, 0.02), s.str()),
-                   test::quiet_options());
+    Simulation sim(
+        comm, test::particle_job(dir, "long", Vec3(3 * c, 3 * c, 3 * c), test::fcc_lattice(3, 1.0, d, 0.02), s.str()),
+        test::quiet_options());
     sim.evaluate_forces(true);
     const auto g0 = sim.measure();
     const double e0 = g0.e_kin + g0.e_el_normal;
@@ -177,7 +184,7 @@ TEST(Stability, LongUndampedRunHasBoundedEnergyError) {
   const double long2 = worst_error(0.005, 400.0);
   if (getenv("PARDEM_TEST_VERBOSE")) printf("worst %.3e (40 t.u. %.3e), dt/2: %.3e\n", long1, short1, long2);
   EXPECT_LT(long1, 1e-3);
-  EXPECT_LT(long1, 1.05 * short1);      // no drift: 400 time units are no worse than the first 40
+  EXPECT_LT(long1, 1.05 * short1);       // no drift: 400 time units are no worse than the first 40
   EXPECT_NEAR(long1 / long2, 4.0, 0.2);  // second order
 }
 
@@ -212,7 +219,8 @@ TEST(Stability, WidePolydispersity) {
   EXPECT_LT(all.second.max_overlap_ratio, 0.35);  // of the smallest radii, 0.5
   ASSERT_EQ(ref.first.size(), all.first.size());
   size_t differ = 0;
-  for (size_t k = 0; k < ref.first.size(); ++k) differ += std::memcmp(&ref.first[k], &all.first[k], sizeof(ParticleState)) != 0;
+  for (size_t k = 0; k < ref.first.size(); ++k)
+    differ += std::memcmp(&ref.first[k], &all.first[k], sizeof(ParticleState)) != 0;
   EXPECT_EQ(differ, 0u);
 }
 
@@ -228,10 +236,11 @@ TEST(Stability, StiffAndSoftTangentialSprings) {
          << "\n[neighbors]\nskin = 0.05\n[[phase]]\nname = \"run\"\nkind = \"relax\"\nduration = 100.0\n";
     Comm comm;
     const double vn = 1e-3, vt = 1e-4;
-    Simulation sim(comm, test::particle_job(dir, "ktkn", Vec3(20, 20, 20),
-                                            test::pair_of(1, 1, Vec3(10, 10, 10), Vec3(2.0 + 1e-6, 0, 0),
-                                                          Vec3(-vn / 2, vt / 2, 0), Vec3(vn / 2, -vt / 2, 0)),
-                                            body.str()),
+    Simulation sim(comm,
+                   test::particle_job(dir, "ktkn", Vec3(20, 20, 20),
+                                      test::pair_of(1, 1, Vec3(10, 10, 10), Vec3(2.0 + 1e-6, 0, 0),
+                                                    Vec3(-vn / 2, vt / 2, 0), Vec3(vn / 2, -vt / 2, 0)),
+                                      body.str()),
                    test::quiet_options());
     // Run through the collision: until the pair has separated again.
     bool touched = false;
@@ -261,11 +270,14 @@ TEST(Stability, ParticleFasterThanTheSkinAllowsIsDetected) {
        << "[[phase]]\nname = \"run\"\nkind = \"relax\"\nduration = 10.0\n";
   Comm comm;
   // 0.1 / 0.0092 = 10.9 is the largest speed the skin allows per step; this one goes 30.
-  Simulation sim(comm, test::particle_job(dir, "fast", Vec3(20, 20, 20),
-                                          test::pair_of(1, 1, Vec3(10, 10, 10), Vec3(5, 0, 0), Vec3(30, 0, 0)),
-                                          body.str()),
+  Simulation sim(comm,
+                 test::particle_job(dir, "fast", Vec3(20, 20, 20),
+                                    test::pair_of(1, 1, Vec3(10, 10, 10), Vec3(5, 0, 0), Vec3(30, 0, 0)), body.str()),
                  test::quiet_options());
-  const std::string m = message_of([&] { sim.step(sim.box().lengths(), false); sim.step(sim.box().lengths(), false); });
+  const std::string m = message_of([&] {
+    sim.step(sim.box().lengths(), false);
+    sim.step(sim.box().lengths(), false);
+  });
   EXPECT_NE(m.find("particle 0 moved"), std::string::npos) << m;
   EXPECT_NE(m.find("more than the neighbor skin"), std::string::npos) << m;
 }

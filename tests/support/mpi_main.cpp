@@ -10,8 +10,8 @@ class FailurePrinterOnly : public ::testing::EmptyTestEventListener {
     if (r.failed()) {
       int rank = 0;
       MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-      fprintf(stderr, "[rank %d] %s:%d: Failure\n%s\n", rank, r.file_name() ? r.file_name() : "?",
-              r.line_number(), r.summary());
+      fprintf(stderr, "[rank %d] %s:%d: Failure\n%s\n", rank, r.file_name() ? r.file_name() : "?", r.line_number(),
+              r.summary());
     }
   }
 };

@@ -46,16 +46,16 @@ inline std::string particle_csv(const Vec3& box, const std::vector<io::ParticleR
   s << "# box " << box[0] << " " << box[1] << " " << box[2] << "\n";
   s << "id,radius,x,y,z,vx,vy,vz,wx,wy,wz\n";
   for (const auto& r : p)
-    s << r.id << "," << r.radius << "," << r.x[0] << "," << r.x[1] << "," << r.x[2] << "," << r.v[0]
-      << "," << r.v[1] << "," << r.v[2] << "," << r.w[0] << "," << r.w[1] << "," << r.w[2] << "\n";
+    s << r.id << "," << r.radius << "," << r.x[0] << "," << r.x[1] << "," << r.x[2] << "," << r.v[0] << "," << r.v[1]
+      << "," << r.v[2] << "," << r.w[0] << "," << r.w[1] << "," << r.w[2] << "\n";
   return s.str();
 }
 
 // Contact law and time keys shared by the analytic tests: the paper's reduced units.
 inline std::string paper_law(double mu = 0.1, double gamma_n = 100, double gamma_t = 20) {
   std::ostringstream s;
-  s << "[contact]\nkn = 1.0e5\nkt = 2.0e4\ngamma_n = " << gamma_n << "\ngamma_t = " << gamma_t
-    << "\nmu = " << mu << "\n";
+  s << "[contact]\nkn = 1.0e5\nkt = 2.0e4\ngamma_n = " << gamma_n << "\ngamma_t = " << gamma_t << "\nmu = " << mu
+    << "\n";
   return s.str();
 }
 
@@ -63,14 +63,14 @@ inline std::string paper_law(double mu = 0.1, double gamma_n = 100, double gamma
 // [particles] (contact, damping, time, neighbors, phases, ...).
 inline io::Job particle_job(const std::string& dir, const std::string& name, const Vec3& box,
                             const std::vector<io::ParticleRecord>& p, const std::string& body,
-                            const std::vector<std::string>& overrides = {},
-                            MPI_Comm comm = MPI_COMM_WORLD) {
+                            const std::vector<std::string>& overrides = {}, MPI_Comm comm = MPI_COMM_WORLD) {
   const std::string csv = dir + "/" + name + ".csv";
   const std::string toml = dir + "/" + name + ".toml";
   write_file(csv, particle_csv(box, p), comm);
   std::ostringstream s;
   s << "[job]\nname = \"" << name << "\"\noutput = \"" << dir << "/" << name << "-out\"\n"
-    << "[particles]\nstart_from = \"" << name << ".csv\"\ndensity = 2000.0\n" << body;
+    << "[particles]\nstart_from = \"" << name << ".csv\"\ndensity = 2000.0\n"
+    << body;
   write_file(toml, s.str(), comm);
   return io::load_job(toml, overrides);
 }
@@ -86,8 +86,14 @@ inline RunOptions quiet_options() {
 inline std::vector<io::ParticleRecord> pair_of(double a0, double a1, const Vec3& c, const Vec3& d,
                                                const Vec3& v0 = Vec3::Zero(), const Vec3& v1 = Vec3::Zero()) {
   io::ParticleRecord p0, p1;
-  p0.id = 0; p0.radius = a0; p0.x = c + 0.5 * d; p0.v = v0;
-  p1.id = 1; p1.radius = a1; p1.x = c - 0.5 * d; p1.v = v1;
+  p0.id = 0;
+  p0.radius = a0;
+  p0.x = c + 0.5 * d;
+  p0.v = v0;
+  p1.id = 1;
+  p1.radius = a1;
+  p1.x = c - 0.5 * d;
+  p1.v = v1;
   return {p0, p1};
 }
 
@@ -140,8 +146,7 @@ inline std::vector<io::ParticleRecord> fcc_lattice(int n, double a, double d, do
 }
 
 // Largest distance between the particles of two gathered states (by id).
-inline double max_distance(const Box& box, const std::vector<ParticleState>& a,
-                           const std::vector<ParticleState>& b) {
+inline double max_distance(const Box& box, const std::vector<ParticleState>& a, const std::vector<ParticleState>& b) {
   double m = 0;
   for (size_t i = 0; i < a.size() && i < b.size(); ++i) m = std::max(m, box.separation(a[i].pos, b[i].pos).norm());
   return m;

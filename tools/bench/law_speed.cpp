@@ -28,9 +28,12 @@ void fill(BatchIn& in) {
     const double d[3] = {1.99 + 0.01 * u(g), 0.1 * u(g), 0.1 * u(g)};
     for (int a = 0; a < 3; ++a) {
       in.d[a][l] = d[a];
-      in.dvp[a][l] = 0.01 * u(g); in.dvh[a][l] = 0.01 * u(g);
-      in.wpi[a][l] = 0.01 * u(g); in.wpj[a][l] = 0.01 * u(g);
-      in.whi[a][l] = 0.01 * u(g); in.whj[a][l] = 0.01 * u(g);
+      in.dvp[a][l] = 0.01 * u(g);
+      in.dvh[a][l] = 0.01 * u(g);
+      in.wpi[a][l] = 0.01 * u(g);
+      in.wpj[a][l] = 0.01 * u(g);
+      in.whi[a][l] = 0.01 * u(g);
+      in.whj[a][l] = 0.01 * u(g);
       in.xi[a][l] = 1e-3 * u(g);
     }
     in.r2[l] = (d[0] * d[0] + d[1] * d[1]) + d[2] * d[2];
@@ -41,7 +44,11 @@ void fill(BatchIn& in) {
 template <bool Friction, bool Damping>
 double ns_per_contact(const BatchIn& start, int reps) {
   LawParams p;
-  p.kn = 1e5; p.kt = 2e4; p.gamma_n = 100; p.gamma_t = 20; p.mu = 0.1;
+  p.kn = 1e5;
+  p.kt = 2e4;
+  p.gamma_n = 100;
+  p.gamma_t = 20;
+  p.mu = 0.1;
   const LinearSpringDashpot<Friction, Damping> law(p, 0.0092);
   static BatchIn in;
   static BatchOut out;
@@ -70,8 +77,10 @@ int main(int argc, char** argv) {
   int reps = 100000;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
-    if (a == "--out" && k + 1 < argc) out_path = argv[++k];
-    else if (a == "--reps" && k + 1 < argc) reps = std::stoi(argv[++k]);
+    if (a == "--out" && k + 1 < argc)
+      out_path = argv[++k];
+    else if (a == "--reps" && k + 1 < argc)
+      reps = std::stoi(argv[++k]);
     else {
       std::fprintf(stderr, "usage: law_speed [--out FILE.md] [--reps R]\n");
       return 2;

@@ -50,8 +50,8 @@ const contact::LawParams kLaw{1e5, 2e4, 100, 20, 0.1};  // the paper's law (phys
 std::string body(double dt, const std::string& integrator) {
   std::ostringstream s;
   s.precision(17);
-  s << test::paper_law(kLaw.mu, kLaw.gamma_n, kLaw.gamma_t) << "[time]\ndt = " << dt
-    << "\nintegrator = \"" << integrator << "\"\n[neighbors]\nskin = 0.05\n"
+  s << test::paper_law(kLaw.mu, kLaw.gamma_n, kLaw.gamma_t) << "[time]\ndt = " << dt << "\nintegrator = \""
+    << integrator << "\"\n[neighbors]\nskin = 0.05\n"
     << "[safety]\nallow_unstable_dt = true\n"  // the 12-contact bound does not apply to 2 spheres
     << "[[phase]]\nname = \"run\"\nkind = \"relax\"\nduration = 100.0\n";
   return s.str();
@@ -114,12 +114,12 @@ std::string g(double x, int prec = 2) {
 std::string scratch;
 int counter = 0;
 
-Simulation make_sim(const Comm& comm, double a0, double a1, const Vec3& d, const Vec3& v0,
-                    const Vec3& v1, double dt, const std::string& integrator) {
+Simulation make_sim(const Comm& comm, double a0, double a1, const Vec3& d, const Vec3& v0, const Vec3& v1, double dt,
+                    const std::string& integrator) {
   const std::string name = "acc" + std::to_string(counter++ % 4);
-  return Simulation(comm, test::particle_job(scratch, name, Vec3(20, 20, 20),
-                                             test::pair_of(a0, a1, Vec3(10, 10, 10), d, v0, v1),
-                                             body(dt, integrator)),
+  return Simulation(comm,
+                    test::particle_job(scratch, name, Vec3(20, 20, 20),
+                                       test::pair_of(a0, a1, Vec3(10, 10, 10), d, v0, v1), body(dt, integrator)),
                     test::quiet_options());
 }
 
@@ -131,16 +131,15 @@ struct NormalRow {
   Stats tc, en, diss;
 };
 
-NormalRow normal_case(const Comm& comm, double a0, double a1, int N, const std::string& integ,
-                      int phases) {
+NormalRow normal_case(const Comm& comm, double a0, double a1, int N, const std::string& integ, int phases) {
   const double speed = 0.1;
   const auto timing = contact::normal_timing(kLaw, mass(a0), mass(a1));
   const double dt = timing.tc / N;
   NormalRow r{integ, N, a0, a1, timing.tc, timing.e_n, {}, {}, {}};
   for (int k = 0; k < phases; ++k) {
     const double gap = 0.01 + speed * dt * k / phases;
-    Simulation sim = make_sim(comm, a0, a1, Vec3(a0 + a1 + gap, 0, 0), Vec3(-speed / 2, 0, 0),
-                              Vec3(speed / 2, 0, 0), dt, integ);
+    Simulation sim =
+        make_sim(comm, a0, a1, Vec3(a0 + a1 + gap, 0, 0), Vec3(-speed / 2, 0, 0), Vec3(speed / 2, 0, 0), dt, integ);
     const Collision c = collide(sim, a0, a1);
     if (!c.ok) throw std::runtime_error("normal impact: the particles never separated");
     const double en = -c.dv_after[0] / c.dv_before[0];
@@ -162,8 +161,8 @@ constexpr int kNpsi = 10;
 double oblique_beta(const Comm& comm, double psi, double dt, const std::string& integ, int k, int K) {
   const double vn = 1e-3, vt = psi * kLaw.mu * vn;
   const double gap = 1e-5 + vn * dt * k / K;
-  Simulation sim = make_sim(comm, 1, 1, Vec3(2.0 + gap, 0, 0), Vec3(-vn / 2, vt / 2, 0),
-                            Vec3(vn / 2, -vt / 2, 0), dt, integ);
+  Simulation sim =
+      make_sim(comm, 1, 1, Vec3(2.0 + gap, 0, 0), Vec3(-vn / 2, vt / 2, 0), Vec3(vn / 2, -vt / 2, 0), dt, integ);
   const Collision c = collide(sim, 1, 1);
   if (!c.ok) throw std::runtime_error("oblique impact: the particles never separated");
   const Vec3 vct = c.dv_after + Vec3(1, 0, 0).cross(c.dw_after);
@@ -190,9 +189,12 @@ int main(int argc, char** argv) {
     scratch = "/tmp/particle-accuracy-" + std::to_string(getpid());
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
-      if (a == "--out" && i + 1 < argc) out = argv[++i];
-      else if (a == "--phases" && i + 1 < argc) phases = std::max(1, std::atoi(argv[++i]));
-      else if (a == "--scratch" && i + 1 < argc) scratch = argv[++i];
+      if (a == "--out" && i + 1 < argc)
+        out = argv[++i];
+      else if (a == "--phases" && i + 1 < argc)
+        phases = std::max(1, std::atoi(argv[++i]));
+      else if (a == "--scratch" && i + 1 < argc)
+        scratch = argv[++i];
       else {
         std::fprintf(stderr, "usage: particle_accuracy [--out FILE.md] [--phases K] [--scratch DIR]\n");
         MPI_Abort(MPI_COMM_WORLD, 2);
@@ -212,8 +214,8 @@ int main(int argc, char** argv) {
         for (const auto& p : pairs) {
           normal.push_back(normal_case(comm, p[0], p[1], N, integ, phases));
           const auto& r = normal.back();
-          std::printf("normal %-9s tc/%-3d (%.1f,%.1f): tc %+.3e (max %.3e)  e_n %+.3e (max %.3e)\n",
-                      integ, N, p[0], p[1], r.tc.mean, r.tc.maxabs, r.en.mean, r.en.maxabs);
+          std::printf("normal %-9s tc/%-3d (%.1f,%.1f): tc %+.3e (max %.3e)  e_n %+.3e (max %.3e)\n", integ, N, p[0],
+                      p[1], r.tc.mean, r.tc.maxabs, r.en.mean, r.en.maxabs);
           std::fflush(stdout);
         }
 
@@ -240,8 +242,8 @@ int main(int argc, char** argv) {
           r.beta[j] = sum / ophases;
         }
         oblique.push_back(r);
-        std::printf("oblique %-9s tc/%-3d: max |beta - table| %.3e (psi %g), max |beta - fine| %.3e\n",
-                    integ, N, r.max_table, kPsi[r.worst_psi], r.max_fine);
+        std::printf("oblique %-9s tc/%-3d: max |beta - table| %.3e (psi %g), max |beta - fine| %.3e\n", integ, N,
+                    r.max_table, kPsi[r.worst_psi], r.max_fine);
         std::fflush(stdout);
       }
     const double wall = MPI_Wtime() - t0;
@@ -266,9 +268,9 @@ int main(int argc, char** argv) {
     md << "\n\n| integrator | dt | pair | tc mean | tc max | e_n mean | e_n max | 1-e_n mean | 1-e_n max |\n"
        << "|---|---|---|---:|---:|---:|---:|---:|---:|\n";
     for (const auto& r : normal)
-      md << "| " << r.integrator << " | tc/" << r.N << " | (" << r.a0 << ", " << r.a1 << ") | "
-         << g(r.tc.mean) << " | " << g(r.tc.maxabs) << " | " << g(r.en.mean) << " | " << g(r.en.maxabs)
-         << " | " << g(r.diss.mean) << " | " << g(r.diss.maxabs) << " |\n";
+      md << "| " << r.integrator << " | tc/" << r.N << " | (" << r.a0 << ", " << r.a1 << ") | " << g(r.tc.mean) << " | "
+         << g(r.tc.maxabs) << " | " << g(r.en.mean) << " | " << g(r.en.maxabs) << " | " << g(r.diss.mean) << " | "
+         << g(r.diss.maxabs) << " |\n";
     md << "\nSummary: the largest |error| over the three pairs and the onset phases.\n\n"
        << "| integrator | dt | tc | e_n | 1 - e_n | beta: max over psi vs table | beta vs own tc/4000 |\n"
        << "|---|---|---:|---:|---:|---:|---:|\n";

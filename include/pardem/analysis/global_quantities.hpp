@@ -20,12 +20,12 @@ struct AnalysisContext {
   Vec3 strain_rate = Vec3::Zero();       // per axis, compression positive
   contact::LawParams law;
   BackgroundDamping damping;
-  bool friction = true;                  // mu > 0 (false: every contact counts as sliding)
+  bool friction = true;  // mu > 0 (false: every contact counts as sliding)
 };
 
 struct GlobalQuantities {
   double volume = 0, volume_fraction = 0;
-  Mat3 stress = Mat3::Zero();          // contact + kinetic, compression positive
+  Mat3 stress = Mat3::Zero();  // contact + kinetic, compression positive
   Mat3 stress_kinetic = Mat3::Zero();
   double pressure = 0, stress_dev = 0, s_dev = 0, s_dev_signed = 0;
   Mat3 fabric = Mat3::Zero();
@@ -45,22 +45,20 @@ struct GlobalQuantities {
 double deviatoric_magnitude(const Mat3& m);
 double deviatoric_sign(const Mat3& m);
 
-GlobalQuantities compute_global(const Comm& comm, const ParticleStore& s,
-                                const std::vector<ContactSample>& samples,
+GlobalQuantities compute_global(const Comm& comm, const ParticleStore& s, const std::vector<ContactSample>& samples,
                                 const AnalysisContext& ctx);
 
 // Polar distributions over theta = arccos(n_z) (each contact counted for n and -n).
 struct PolarDistribution {
   static constexpr int kBins = 18;
-  std::array<double, kBins> theta{};       // bin centres (radians)
+  std::array<double, kBins> theta{};        // bin centres (radians)
   std::array<std::int64_t, kBins> count{};  // contacts (each counted twice: n and -n)
   std::array<double, kBins> density{};      // P(theta): (C_b/C_tot)/(cos lo - cos hi); isotropic 1/2
   std::array<double, kBins> mean_fn{};
   std::array<double, kBins> mean_mobilization{};  // <|f_t| / (mu f_n)> (0 when mu = 0)
 };
 
-PolarDistribution compute_polar(const Comm& comm, const ParticleStore& s,
-                                const std::vector<ContactSample>& samples,
+PolarDistribution compute_polar(const Comm& comm, const ParticleStore& s, const std::vector<ContactSample>& samples,
                                 const AnalysisContext& ctx);
 
 }  // namespace pardem

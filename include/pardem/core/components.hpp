@@ -13,14 +13,8 @@ static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 holds three doubles, no 
 static_assert(sizeof(FixedPos) == 3 * sizeof(std::uint64_t), "FixedPos holds three words");
 
 inline double* components(std::vector<Vec3>& v) { return v.empty() ? nullptr : v.front().data(); }
-inline const double* components(const std::vector<Vec3>& v) {
-  return v.empty() ? nullptr : v.front().data();
-}
-inline std::uint64_t* components(std::vector<FixedPos>& v) {
-  return v.empty() ? nullptr : v.front().c;
-}
-inline const std::uint64_t* components(const std::vector<FixedPos>& v) {
-  return v.empty() ? nullptr : v.front().c;
-}
+inline const double* components(const std::vector<Vec3>& v) { return v.empty() ? nullptr : v.front().data(); }
+inline std::uint64_t* components(std::vector<FixedPos>& v) { return v.empty() ? nullptr : v.front().c; }
+inline const std::uint64_t* components(const std::vector<FixedPos>& v) { return v.empty() ? nullptr : v.front().c; }
 
 }  // namespace pardem

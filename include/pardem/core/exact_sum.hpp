@@ -18,9 +18,13 @@ class ExactAccumulator {
   void add(double x);
   double value() const;  // the sum, rounded to double (deterministic)
   bool overflow() const { return flags_ != 0; }
-  void normalize();      // propagate carries: limbs in [0, 2^32), top limb signed
+  void normalize();  // propagate carries: limbs in [0, 2^32), top limb signed
   void merge(const ExactAccumulator& o);
-  void clear() { limb_.fill(0); adds_ = 0; flags_ = 0; }
+  void clear() {
+    limb_.fill(0);
+    adds_ = 0;
+    flags_ = 0;
+  }
 
   // Raw access for MPI reductions (normalize first; sums of normalized limbs over < 2^30 ranks fit).
   std::array<std::int64_t, kLimbs>& limbs() { return limb_; }

@@ -28,7 +28,10 @@ class Random {
   double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }  // [0,1)
   double uniform(double a, double b) { return a + (b - a) * uniform(); }
   double normal() {  // Marsaglia polar method
-    if (has_spare_) { has_spare_ = false; return spare_; }
+    if (has_spare_) {
+      has_spare_ = false;
+      return spare_;
+    }
     double u, v, q;
     do {
       u = 2.0 * uniform() - 1.0;
@@ -42,7 +45,10 @@ class Random {
   }
   // The full state, for checkpoints.
   std::array<std::uint64_t, 4> state() const { return s_; }
-  void set_state(const std::array<std::uint64_t, 4>& s) { s_ = s; has_spare_ = false; }
+  void set_state(const std::array<std::uint64_t, 4>& s) {
+    s_ = s;
+    has_spare_ = false;
+  }
 
  private:
   static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }

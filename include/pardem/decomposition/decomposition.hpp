@@ -20,8 +20,7 @@ class Decomposition {
   virtual int owner(const FixedPos& p) const = 0;
   // The other ranks whose region, grown by halo[a] (a fraction of the box length per axis),
   // contains p: the ranks that need p as a ghost. Appends to out (no duplicates).
-  virtual void halo_ranks(const FixedPos& p, const std::array<double, 3>& halo,
-                          std::vector<int>& out) const = 0;
+  virtual void halo_ranks(const FixedPos& p, const std::array<double, 3>& halo, std::vector<int>& out) const = 0;
   // The ranks this rank exchanges particles with (a symmetric relation, sorted, self excluded).
   virtual const std::vector<int>& neighbor_ranks() const = 0;
   // This rank's region along an axis: fractional [begin, begin + width), cyclic.
@@ -43,8 +42,7 @@ class CartesianDecomposition : public Decomposition {
   int rank() const override { return rank_; }
   int size() const override { return dims_[0] * dims_[1] * dims_[2]; }
   int owner(const FixedPos& p) const override;
-  void halo_ranks(const FixedPos& p, const std::array<double, 3>& halo,
-                  std::vector<int>& out) const override;
+  void halo_ranks(const FixedPos& p, const std::array<double, 3>& halo, std::vector<int>& out) const override;
   const std::vector<int>& neighbor_ranks() const override { return neighbors_; }
   void extent(int axis, double& begin, double& width) const override;
   void check_halo(const std::array<double, 3>& halo) const override;

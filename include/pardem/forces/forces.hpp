@@ -22,10 +22,10 @@ struct BackgroundDamping {
 // One touching pair at an output step.
 struct ContactSample {
   Index lo, hi;
-  Vec3 d;        // branch vector x_lo - x_hi
+  Vec3 d;  // branch vector x_lo - x_hi
   Vec3 n;
-  Vec3 ft;       // tangential force on lo
-  Vec3 xi;       // tangential spring after this step
+  Vec3 ft;  // tangential force on lo
+  Vec3 xi;  // tangential spring after this step
   double fn, delta;
   bool sliding;
 };
@@ -49,7 +49,7 @@ struct KernelChoice {
 // particles. `samples` (may be null) receives the touching pairs. The tangential springs grow by
 // the half-step relative velocity times dt (0: evaluate the present state without advancing it).
 void compute_forces(ParticleStore& s, PairList& list, const Box& box, const contact::LawParams& law,
-                    const BackgroundDamping& bg, double dt, KernelChoice kernel,
-                    std::vector<ContactSample>* samples, ForceReport& report);
+                    const BackgroundDamping& bg, double dt, KernelChoice kernel, std::vector<ContactSample>* samples,
+                    ForceReport& report);
 
 }  // namespace pardem

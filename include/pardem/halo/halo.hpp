@@ -41,8 +41,8 @@ class Halo {
 
   const Comm& comm_;
   const Decomposition& dec_;
-  std::vector<int> nbr_;                      // neighbor ranks
-  std::vector<std::vector<Index>> send_list_; // per neighbor: owned indices sent as ghosts
+  std::vector<int> nbr_;                       // neighbor ranks
+  std::vector<std::vector<Index>> send_list_;  // per neighbor: owned indices sent as ghosts
   std::vector<Index> recv_begin_, recv_count_;
   std::vector<std::vector<char>> sbuf_, rbuf_;
   std::vector<MPI_Request> requests_;

@@ -27,8 +27,8 @@ GlobalId fastest_particle(const ParticleStore& s, double dt);
 
 // Drift in `box` (the box of this step), then report displacements in `box_next` (the box the
 // particles follow affinely at the end of the step).
-void kick_drift(ParticleStore& s, const Box& box, const Box& box_next, double dt, bool rotation,
-                MotionReport& report, bool predict = true);
+void kick_drift(ParticleStore& s, const Box& box, const Box& box_next, double dt, bool rotation, MotionReport& report,
+                bool predict = true);
 // Returns the index of the first owned particle whose new velocity or force is not finite, or -1.
 Index kick(ParticleStore& s, double dt, bool rotation);
 // Largest displacement of an owned particle since the last rebuild (pos_ref), in the given box.

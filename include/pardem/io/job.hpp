@@ -23,32 +23,32 @@ enum class PhaseKind {
 const char* phase_kind_name(PhaseKind k);
 
 struct PhaseSpec {
-  std::string name;                 // unique; used in output and messages
+  std::string name;  // unique; used in output and messages
   PhaseKind kind = PhaseKind::Relax;
-  double duration = 0.0;            // gas, isotropic, relax (maximum); deform: derived
-  double volume_fraction = 0.0;     // gas: insertion fraction; isotropic: target
-  double velocity = 0.0;            // gas: rms speed of the random initial velocities
-  double kinetic_ratio = 0.0;       // relax: stop when E_kin / E_elastic < this (0 = not used)
-  double unbalanced_force = 0.0;    // relax: stop when <|F_p|> / <f_n> < this (0 = not used)
+  double duration = 0.0;                           // gas, isotropic, relax (maximum); deform: derived
+  double volume_fraction = 0.0;                    // gas: insertion fraction; isotropic: target
+  double velocity = 0.0;                           // gas: rms speed of the random initial velocities
+  double kinetic_ratio = 0.0;                      // relax: stop when E_kin / E_elastic < this (0 = not used)
+  double unbalanced_force = 0.0;                   // relax: stop when <|F_p|> / <f_n> < this (0 = not used)
   std::array<double, 3> direction{0.0, 0.0, 1.0};  // deform: compressive weight per axis (>= 0)
-  double volume_fraction_max = 0.0; // deform: volume fraction at tau = 0.5 (or strain_amplitude)
-  double strain_amplitude = 0.0;    // deform: engineering strain at tau = 0.5 on a weight-1 axis
-  double period = 0.0;              // deform: T of the cosine cycle
-  double tau_begin = 0.0, tau_end = 0.0;  // deform
-  long output_every = 0;            // steps between time-series rows (0 = output.every)
-  std::string solver = "lmvm";      // minimize: lmvm, bncg or fire
-  double force_tolerance = 1e-10;   // minimize: stop when max |F_i| / <f_n> < this
-  long max_iterations = 100000;     // minimize: iterations over all outer solves
-  double energy_floor = 1e-20;      // minimize: unjammed when E / N < this * kn r_mean^2
-  std::string petsc_options;        // minimize: PETSc options of lmvm / bncg ("-key value ...")
-  double migrate_distance = 0.0;    // minimize: a solve ends (particles migrate, a new one starts)
-                                    // once a particle moved this far; 0 = half the neighbor cutoff
-  int line = 0;                     // line of the [[phase]] header in the job file
+  double volume_fraction_max = 0.0;                // deform: volume fraction at tau = 0.5 (or strain_amplitude)
+  double strain_amplitude = 0.0;                   // deform: engineering strain at tau = 0.5 on a weight-1 axis
+  double period = 0.0;                             // deform: T of the cosine cycle
+  double tau_begin = 0.0, tau_end = 0.0;           // deform
+  long output_every = 0;                           // steps between time-series rows (0 = output.every)
+  std::string solver = "lmvm";                     // minimize: lmvm, bncg or fire
+  double force_tolerance = 1e-10;                  // minimize: stop when max |F_i| / <f_n> < this
+  long max_iterations = 100000;                    // minimize: iterations over all outer solves
+  double energy_floor = 1e-20;                     // minimize: unjammed when E / N < this * kn r_mean^2
+  std::string petsc_options;                       // minimize: PETSc options of lmvm / bncg ("-key value ...")
+  double migrate_distance = 0.0;                   // minimize: a solve ends (particles migrate, a new one starts)
+                                                   // once a particle moved this far; 0 = half the neighbor cutoff
+  int line = 0;                                    // line of the [[phase]] header in the job file
 };
 
 struct Job {
-  std::string file;  // path as given
-  std::string text;  // the job file's full text (stored in checkpoints)
+  std::string file;                    // path as given
+  std::string text;                    // the job file's full text (stored in checkpoints)
   std::vector<std::string> overrides;  // --set arguments as given
 
   std::string name;        // [job] name
@@ -60,8 +60,8 @@ struct Job {
     double polydispersity = 1.0;  // w = r_max / r_min >= 1
     double density = 0.0;
     std::uint64_t seed = 1;
-    std::string start_from;       // starting state: a pardem-mpi checkpoint (.h5), a CSV particle
-                                  // file or a LAMMPS data file (resolved next to the job file)
+    std::string start_from;  // starting state: a pardem-mpi checkpoint (.h5), a CSV particle
+                             // file or a LAMMPS data file (resolved next to the job file)
   } particles;
 
   struct Box {
@@ -79,9 +79,9 @@ struct Job {
   } damping;
 
   struct Time {
-    double dt = 0.0;          // absolute time step, or
-    double dt_over_tc = 0.0;  // dt as a fraction of the smallest pair's contact duration
-                              // (exactly one of dt and dt_over_tc is non-zero)
+    double dt = 0.0;                       // absolute time step, or
+    double dt_over_tc = 0.0;               // dt as a fraction of the smallest pair's contact duration
+                                           // (exactly one of dt and dt_over_tc is non-zero)
     std::string integrator = "predictor";  // or "half-step" (dissipation from mid-step velocities)
   } time;
 
@@ -94,25 +94,25 @@ struct Job {
   } decomposition;
 
   struct Output {
-    long every = 1000;                 // steps between time-series rows
-    std::vector<double> polar_tau;     // tau values (deform phases) at which to write polar data
-    double progress_seconds = 10.0;    // wall seconds between progress lines (0 = off)
+    long every = 1000;               // steps between time-series rows
+    std::vector<double> polar_tau;   // tau values (deform phases) at which to write polar data
+    double progress_seconds = 10.0;  // wall seconds between progress lines (0 = off)
     bool timeseries = true;
-    bool particle_files = false;       // particles-<phase>.csv at the end of every phase
-    long snapshot_every = 0;           // steps between particle snapshots (HDF5 + XDMF; 0 = off)
+    bool particle_files = false;  // particles-<phase>.csv at the end of every phase
+    long snapshot_every = 0;      // steps between particle snapshots (HDF5 + XDMF; 0 = off)
   } output;
 
   struct Checkpoint {
-    bool at_phase_end = true;   // checkpoint-<phase>.h5 when each phase ends
-    long every_steps = 0;       // checkpoint-step<N>.h5 every so many steps (0 = off)
-    double every_minutes = 0;   // ... and every so many minutes of wall time (0 = off)
-    long keep = 2;              // periodic checkpoints kept (the newest)
-    bool on_signal = true;      // SIGTERM / SIGUSR1: finish the step, checkpoint, exit 75
+    bool at_phase_end = true;  // checkpoint-<phase>.h5 when each phase ends
+    long every_steps = 0;      // checkpoint-step<N>.h5 every so many steps (0 = off)
+    double every_minutes = 0;  // ... and every so many minutes of wall time (0 = off)
+    long keep = 2;             // periodic checkpoints kept (the newest)
+    bool on_signal = true;     // SIGTERM / SIGUSR1: finish the step, checkpoint, exit 75
   } checkpoint;
 
   struct Safety {
-    double max_overlap = 0.6;  // stop if delta / min(a_i, a_j) exceeds this (the paper's
-                               // compression to v = 0.82 reaches about 0.5)
+    double max_overlap = 0.6;        // stop if delta / min(a_i, a_j) exceeds this (the paper's
+                                     // compression to v = 0.82 reaches about 0.5)
     bool allow_unstable_dt = false;  // run with dt above the stability bound (experts, tests):
                                      // a blow-up is then caught by the checks while it grows
   } safety;

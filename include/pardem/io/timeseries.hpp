@@ -13,8 +13,8 @@ namespace pardem::io {
 
 struct Column {
   std::string name;
-  int width;           // 1, 3 or 9
-  bool integer;        // int64 instead of double
+  int width;     // 1, 3 or 9
+  bool integer;  // int64 instead of double
   std::string description;
 };
 
@@ -23,8 +23,7 @@ class TimeSeriesWriter {
   // Creates (truncates) the file on rank 0 of the job; other ranks never construct one. With
   // `append` and an existing file (a restart), keeps its rows and polar groups up to `step` and
   // continues after them.
-  TimeSeriesWriter(const std::string& path, std::vector<Column> columns, bool append = false,
-                   std::int64_t step = 0);
+  TimeSeriesWriter(const std::string& path, std::vector<Column> columns, bool append = false, std::int64_t step = 0);
   ~TimeSeriesWriter();
   TimeSeriesWriter(const TimeSeriesWriter&) = delete;
   TimeSeriesWriter& operator=(const TimeSeriesWriter&) = delete;

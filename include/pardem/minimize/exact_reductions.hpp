@@ -21,8 +21,21 @@ double exact_sum_squares(const Comm& comm, const double* a, std::size_t n);
 double max_abs(const Comm& comm, const double* a, std::size_t n);
 
 // The PETSc vector operations replaced by exact ones (each call is counted, for tests and docs).
-enum class ExactOp { Dot, TDot, MDot, MTDot, Norm, DotLocal, TDotLocal, NormLocal, MDotLocal,
-                     MTDotLocal, Sum, DotNorm2, Count };
+enum class ExactOp {
+  Dot,
+  TDot,
+  MDot,
+  MTDot,
+  Norm,
+  DotLocal,
+  TDotLocal,
+  NormLocal,
+  MDotLocal,
+  MTDotLocal,
+  Sum,
+  DotNorm2,
+  Count
+};
 const char* exact_op_name(ExactOp op);
 using ExactOpCounts = std::array<long, static_cast<std::size_t>(ExactOp::Count)>;
 ExactOpCounts exact_op_counts();

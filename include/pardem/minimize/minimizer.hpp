@@ -50,19 +50,19 @@ const char* stop_name(Stop s);
 struct Result {
   Stop stop = Stop::Other;
   long iterations = 0;
-  long evaluations = 0;        // energy + gradient evaluations
+  long evaluations = 0;  // energy + gradient evaluations
   double energy = 0.0;
-  double max_force = 0.0;      // max_i |F_i| at the end
-  double force_scale = 0.0;    // <f_n> at the end
+  double max_force = 0.0;    // max_i |F_i| at the end
+  double force_scale = 0.0;  // <f_n> at the end
   double residual() const { return force_scale > 0 ? max_force / force_scale : 0.0; }
-  std::string detail;          // TAO's converged reason, when there is one
+  std::string detail;  // TAO's converged reason, when there is one
 };
 
 // Observer for convergence histories (benchmarks): called after each iteration.
 using Monitor = void (*)(void* ctx, long iteration, long evaluations, double residual);
 
 // Minimises; on return the objective has last been evaluated at the final state.
-Result minimize(const Comm& comm, Objective& objective, const Settings& settings,
-                Monitor monitor = nullptr, void* monitor_ctx = nullptr);
+Result minimize(const Comm& comm, Objective& objective, const Settings& settings, Monitor monitor = nullptr,
+                void* monitor_ctx = nullptr);
 
 }  // namespace pardem::minimize

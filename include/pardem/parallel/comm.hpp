@@ -23,7 +23,7 @@ class Comm {
   double min(double x) const;
   std::int64_t sum(std::int64_t x) const;
   std::int64_t max(std::int64_t x) const;
-  void max_inplace(std::vector<double>& xs) const;       // element-wise
+  void max_inplace(std::vector<double>& xs) const;        // element-wise
   void sum_inplace(std::vector<std::int64_t>& xs) const;  // element-wise
   // Element-wise exact sum of accumulators over all ranks (every rank gets the result).
   void sum_inplace(std::vector<ExactAccumulator>& acc) const;

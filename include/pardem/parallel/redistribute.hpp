@@ -41,8 +41,8 @@ std::vector<T> send_rows(const Comm& comm, const std::vector<T>& rows, Dest dest
   std::int64_t total = 0;
   for (std::int64_t b : recv_bytes) total += b;
   std::vector<T> got(static_cast<size_t>(total) / sizeof(T));
-  comm.alltoallv_bytes(grouped ? static_cast<const void*>(rows.data()) : packed.data(), send_bytes,
-                       got.data(), recv_bytes);
+  comm.alltoallv_bytes(grouped ? static_cast<const void*>(rows.data()) : packed.data(), send_bytes, got.data(),
+                       recv_bytes);
   return got;
 }
 
@@ -58,7 +58,8 @@ std::vector<T> rows_to_id_blocks(const Comm& comm, const std::vector<T>& rows, s
   for (size_t k = 0; k < got.size(); ++k) {
     while (true) {
       const std::int64_t slot = static_cast<std::int64_t>(got[k].id) - begin;
-      if (slot < 0 || slot >= static_cast<std::int64_t>(got.size())) throw std::runtime_error("rows are not the ids 0..N-1");
+      if (slot < 0 || slot >= static_cast<std::int64_t>(got.size()))
+        throw std::runtime_error("rows are not the ids 0..N-1");
       if (static_cast<size_t>(slot) == k) break;
       if (got[static_cast<size_t>(slot)].id == got[k].id) throw std::runtime_error("rows are not the ids 0..N-1");
       std::swap(got[k], got[static_cast<size_t>(slot)]);

@@ -18,17 +18,13 @@ struct HistoryRecord {
   std::uint8_t state = 0;
 };
 
-inline bool history_less(const HistoryRecord& x, const HistoryRecord& y) {
-  return x.a != y.a ? x.a < y.a : x.b < y.b;
-}
+inline bool history_less(const HistoryRecord& x, const HistoryRecord& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; }
 
 // Sorts by (a, b) and drops duplicates (copies of one pair held by two ranks are identical).
 inline void sort_unique(std::vector<HistoryRecord>& r) {
   std::sort(r.begin(), r.end(), history_less);
   r.erase(std::unique(r.begin(), r.end(),
-                      [](const HistoryRecord& x, const HistoryRecord& y) {
-                        return x.a == y.a && x.b == y.b;
-                      }),
+                      [](const HistoryRecord& x, const HistoryRecord& y) { return x.a == y.a && x.b == y.b; }),
           r.end());
 }
 

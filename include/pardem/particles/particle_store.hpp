@@ -29,10 +29,10 @@ struct ParticleStore {
   std::vector<FixedPos> pos_ref;   // position at the last neighbor-list rebuild (owned)
   std::vector<double> radius, mass, inertia;
   std::vector<double> inv_mass, inv_inertia;  // stored: the step loop multiplies, never divides
-  std::vector<Vec3> v, w;          // full-step translational and angular velocity (owned)
-  std::vector<Vec3> vh, wh;        // half-step velocities: tangential spring increment
-  std::vector<Vec3> vp, wp;        // predicted full-step velocities: dissipative forces
-  std::vector<Vec3> f, t;          // force and torque of the last evaluation
+  std::vector<Vec3> v, w;                     // full-step translational and angular velocity (owned)
+  std::vector<Vec3> vh, wh;                   // half-step velocities: tangential spring increment
+  std::vector<Vec3> vp, wp;                   // predicted full-step velocities: dissipative forces
+  std::vector<Vec3> f, t;                     // force and torque of the last evaluation
 
   template <class Fn>
   void visit(Fn&& fn) {
