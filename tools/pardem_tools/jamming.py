@@ -30,17 +30,11 @@ import time
 
 import numpy as np
 
+from .campaign import env  # the environment mpirun needs here (root, oversubscription)
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.realpath(__file__))))
 E_JAMMED = 1e-16  # E/N / (kn <r>^2) above this: jammed
 DPHI_ABOVE = [1e-4, 1e-3, 1e-2, 1e-1]
-
-
-def env():
-    e = dict(os.environ)
-    if os.getuid() == 0:
-        e.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    e.setdefault("OMPI_MCA_rmaps_base_oversubscribe", "1")
-    return e
 
 
 def rattler_free(pairs, n):
