@@ -47,6 +47,32 @@ __attribute__((always_inline)) inline void gather_lane(int nb, size_t i, size_t 
   }
 }
 
+// What the pair loop reads and writes of the higher member j of the entry kAhead places ahead,
+// requested now. The partners are what misses the caches: the lower members and the list are read
+// in memory order, which the hardware prefetcher follows, but j jumps (Morton order). Measured
+// (docs/performance.md): pair time -25 % at N = 9261 and -39 % at N = 250047 (where the state no
+// longer fits the L3 and every miss waits for memory); without f and t only -22 % at N = 250047.
+// A prefetch changes no value and cannot fault.
+constexpr size_t kAhead = 16;
+template <bool Friction>
+__attribute__((always_inline)) inline void prefetch_partner(const Index* hi, size_t k, size_t npairs,
+                                                            const std::uint64_t* pos, const double* rad,
+                                                            const double* vp, const double* vh, const double* wp,
+                                                            const double* wh, const double* f, const double* t) {
+  if (k >= npairs) return;
+  const size_t j = static_cast<size_t>(hi[k]);
+  __builtin_prefetch(pos + 3 * j);
+  __builtin_prefetch(rad + j);
+  __builtin_prefetch(vp + 3 * j);
+  if constexpr (Friction) {
+    __builtin_prefetch(vh + 3 * j);
+    __builtin_prefetch(wp + 3 * j);
+    __builtin_prefetch(wh + 3 * j);
+  }
+  __builtin_prefetch(f + 3 * j, 1);
+  if constexpr (Friction) __builtin_prefetch(t + 3 * j, 1);
+}
+
 // Touching pairs are gathered into a batch (scalar loads), the law runs over the batch on SIMD
 // lanes (contact/batch.hpp), and the results are added to the particles in list order (scalar),
 // so every particle still sums its contacts in the canonical order.
@@ -109,6 +135,7 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::
   // Scalar gather: this CPU's vector gathers are slower than plain loads (measured).
   for (size_t k = 0; k < npairs; ++k) {
     const size_t i = static_cast<size_t>(lo[k]), j = static_cast<size_t>(hi[k]);
+    prefetch_partner<Friction>(hi, k + kAhead, npairs, pos, rad, vp, vh, wp, wh, force, torque);
     const double dx = static_cast<double>(static_cast<std::int64_t>(pos[3 * i] - pos[3 * j])) * lx;
     const double dy = static_cast<double>(static_cast<std::int64_t>(pos[3 * i + 1] - pos[3 * j + 1])) * ly;
     const double dz = static_cast<double>(static_cast<std::int64_t>(pos[3 * i + 2] - pos[3 * j + 2])) * lz;
