@@ -50,9 +50,9 @@ __attribute__((always_inline)) inline void gather_lane(int nb, size_t i, size_t 
 // What the pair loop reads and writes of the higher member j of the entry kAhead places ahead,
 // requested now. The partners are what misses the caches: the lower members and the list are read
 // in memory order, which the hardware prefetcher follows, but j jumps (Morton order). Measured
-// (docs/performance.md): pair time -25 % at N = 9261 and -39 % at N = 250047 (where the state no
-// longer fits the L3 and every miss waits for memory); without f and t only -22 % at N = 250047.
-// A prefetch changes no value and cannot fault.
+// (docs/performance.md, median pair time): -27 % at N = 9261 and -49 % at N = 250047, where the
+// state no longer fits the L3 and every miss waits for memory. A prefetch changes no value and
+// cannot fault.
 constexpr size_t kAhead = 16;
 template <bool Friction>
 __attribute__((always_inline)) inline void prefetch_partner(const Index* hi, size_t k, size_t npairs,
@@ -61,16 +61,21 @@ __attribute__((always_inline)) inline void prefetch_partner(const Index* hi, siz
                                                             const double* wh, const double* f, const double* t) {
   if (k >= npairs) return;
   const size_t j = static_cast<size_t>(hi[k]);
-  __builtin_prefetch(pos + 3 * j);
+  // (A 24-byte element can end in the next cache line: its last word is requested too.)
+  auto both = [j](const auto* v, int rw) {
+    __builtin_prefetch(v + 3 * j, rw);
+    __builtin_prefetch(v + 3 * j + 2, rw);
+  };
+  both(pos, 0);
   __builtin_prefetch(rad + j);
-  __builtin_prefetch(vp + 3 * j);
+  both(vp, 0);
   if constexpr (Friction) {
-    __builtin_prefetch(vh + 3 * j);
-    __builtin_prefetch(wp + 3 * j);
-    __builtin_prefetch(wh + 3 * j);
+    both(vh, 0);
+    both(wp, 0);
+    both(wh, 0);
   }
-  __builtin_prefetch(f + 3 * j, 1);
-  if constexpr (Friction) __builtin_prefetch(t + 3 * j, 1);
+  both(f, 1);
+  if constexpr (Friction) both(t, 1);
 }
 
 // Touching pairs are gathered into a batch (scalar loads), the law runs over the batch on SIMD
