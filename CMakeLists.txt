@@ -41,8 +41,18 @@ if(NOT PETSC_FOUND)
 endif()
 add_feature_info(PETSc PETSC_FOUND "TAO energy minimisation (phase kind minimize)")
 
-# Optional dependencies: found now, used by later work (load balancing).
-pardem_optional_dependency(METIS "graph partitioner for load balancing (later work)")
+# METIS is required for the same reason: decomposition.kind = "metis" (load balancing) must mean
+# the same on every build. Debian's libmetis-dev ships no CMake or pkg-config file: header + library.
+find_path(METIS_INCLUDE_DIR metis.h)
+find_library(METIS_LIBRARY metis)
+if(NOT METIS_INCLUDE_DIR OR NOT METIS_LIBRARY)
+  message(FATAL_ERROR "pardem-mpi needs METIS 5 for decomposition.kind = \"metis\"; on Debian install "
+                      "libmetis-dev (tools/install-deps), or set METIS_INCLUDE_DIR and METIS_LIBRARY")
+endif()
+add_library(METIS::METIS UNKNOWN IMPORTED)
+set_target_properties(METIS::METIS PROPERTIES IMPORTED_LOCATION ${METIS_LIBRARY} INTERFACE_INCLUDE_DIRECTORIES
+                                              ${METIS_INCLUDE_DIR})
+add_feature_info(METIS TRUE "graph partitions of the cell grid (decomposition.kind = \"metis\")")
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 # Bitwise reproducibility: never contract a*b+c into an FMA behind our back (different kernel

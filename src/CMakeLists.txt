@@ -58,7 +58,7 @@ target_compile_definitions(pardem_core PUBLIC PARDEM_VERSION="${PROJECT_VERSION}
 pardem_module(parallel DEPENDS core LIBRARIES MPI::MPI_CXX)
 pardem_module(box DEPENDS core)
 pardem_module(particles DEPENDS core)
-pardem_module(decomposition DEPENDS core)
+pardem_module(decomposition DEPENDS core parallel PRIVATE_LIBRARIES METIS::METIS)
 pardem_module(halo DEPENDS parallel decomposition particles)
 pardem_module(neighbors DEPENDS particles box)
 pardem_module(contact DEPENDS core)

@@ -82,6 +82,7 @@ void Engine::rebuild(bool new_keys, bool migrate) {
   NeighborStats stats;
   build_pair_list(store_, box_, cells_, config_.skin, records_, list_, stats);
   ++rebuilds_;
+  measure_work();
 }
 
 void Engine::evaluate_forces(bool record) { forces(record, 0.0); }
@@ -98,6 +99,8 @@ void Engine::forces(bool record, double spring_dt) {
                  record ? &samples_ : nullptr, force_report_);
   samples_current_ = record;
   pairs_evaluated_ += static_cast<std::int64_t>(list_.size());
+  work_max_sum_ += work_max_now_;
+  work_mean_sum_ += work_mean_now_;
   pairs_touching_ += force_report_.touching;
 }
 
@@ -141,7 +144,11 @@ StepVotes Engine::step(const Vec3& next_box, bool record, StepVotes votes) {
   const std::array<double, 6> mine = red;  // (no allocation in the step loop)
   MPI_Allreduce(MPI_IN_PLACE, red.data(), static_cast<int>(red.size()), MPI_DOUBLE, MPI_MAX, comm_.raw());
   check_step(red, mine, motion.max_step);
-  if (rebuild_due(red[0])) rebuild(true, true);
+  if (rebuild_due(red[0])) {
+    rebuild(true, true);
+    maybe_rebalance();
+    work_worst_ = std::max(work_worst_, work_imbalance_now());
+  }
   forces(record, dt);
   {
     ScopedTimer t(timers_, Section::Integrate);

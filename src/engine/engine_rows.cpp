@@ -1,6 +1,5 @@
 // Rows in and out of the engine: the start from rows (any rank) and their contacts, owned rows
-// and contacts for a checkpoint, the switch to a new decomposition, exact contact sums, and the
-// owned-coordinate seams of a minimiser.
+// and contacts for a checkpoint, exact contact sums, and the owned-coordinate seams of a minimiser.
 #include <algorithm>
 #include <stdexcept>
 
@@ -91,63 +90,6 @@ ContactSums Engine::contact_sums() const {
     for (int b = 0; b < 3; ++b) s.virial(a, b) = acc[1 + 3 * a + b].value();
   s.contacts = comm_.sum(contacts);
   return s;
-}
-
-// Every owned particle (its whole state) and the contacts it takes part in go to its owner
-// under `next`, wherever that is; then an ordinary rebuild (keys, ghosts, pair list).
-void Engine::switch_decomposition(std::unique_ptr<Decomposition> next) {
-  records_.clear();
-  extract_history(list_, store_, records_);
-  store_.drop_ghosts();
-  const size_t P = static_cast<size_t>(comm_.size());
-  std::vector<int> dest(static_cast<size_t>(store_.n_owned));
-  std::vector<std::int64_t> send_bytes(P, 0);
-  const size_t bytes = store_.packed_size(kExchange);
-  for (Index i = 0; i < store_.n_owned; ++i) {
-    dest[static_cast<size_t>(i)] = next->owner(store_.pos[i]);
-    send_bytes[static_cast<size_t>(dest[static_cast<size_t>(i)])] += static_cast<std::int64_t>(bytes);
-  }
-  std::vector<Index> order(dest.size());
-  for (size_t k = 0; k < order.size(); ++k) order[k] = static_cast<Index>(k);
-  std::stable_sort(order.begin(), order.end(), [&](Index a, Index b) { return dest[a] < dest[b]; });
-  std::vector<char> out;
-  out.reserve(order.size() * bytes);
-  for (Index i : order) store_.pack(i, kExchange, out);
-  // A record goes with each of its particles that this rank owns.
-  std::vector<std::pair<GlobalId, int>> to;
-  for (Index i = 0; i < store_.n_owned; ++i) to.push_back({store_.gid[i], dest[static_cast<size_t>(i)]});
-  std::sort(to.begin(), to.end());
-  auto dest_of = [&](GlobalId id) {
-    const auto it = std::lower_bound(to.begin(), to.end(), std::make_pair(id, -1));
-    return it != to.end() && it->first == id ? it->second : -1;
-  };
-  struct Tagged {
-    HistoryRecord r;
-    int dest;
-    int pad;
-  };
-  std::vector<Tagged> tagged;
-  for (const HistoryRecord& r : records_) {
-    const int da = dest_of(r.a), db = dest_of(r.b);
-    if (da >= 0) tagged.push_back({r, da, 0});
-    if (db >= 0 && db != da) tagged.push_back({r, db, 0});
-  }
-  const std::vector<std::int64_t> recv_bytes = comm_.alltoall_counts(send_bytes);
-  std::int64_t total = 0;
-  for (std::int64_t b : recv_bytes) total += b;
-  std::vector<char> in(static_cast<size_t>(total));
-  comm_.alltoallv_bytes(out.data(), send_bytes, in.data(), recv_bytes);
-  const Index n = static_cast<Index>(static_cast<size_t>(total) / bytes);
-  store_.resize(n);
-  store_.n_owned = n;
-  for (Index i = 0; i < n; ++i) store_.unpack(i, kExchange, in.data() + static_cast<size_t>(i) * bytes);
-  records_.clear();
-  for (const Tagged& t : send_rows(comm_, tagged, [](const Tagged& t) { return t.dest; })) records_.push_back(t.r);
-  records_pending_ = true;
-  halo_.reset();
-  dec_ = std::move(next);
-  halo_ = std::make_unique<Halo>(comm_, *dec_);
-  rebuild(true, true);
 }
 
 std::vector<GlobalId> Engine::owned_ids() const {

@@ -285,6 +285,10 @@ void check_combinations(Context& c, Job& job) {
   }
   if (!c.given("job.output")) job.output_dir = "run/" + job.name;
   check_minimize(c, job);
+  // (The rebalance keys are ignored by the grid: a job can switch kinds with --set alone.)
+  if (job.decomposition.kind == "metis" && c.given("decomposition.grid"))
+    c.report(c.locate("decomposition.grid"), "decomposition.grid",
+             "is for kind = 'grid' (this job has kind = 'metis')");
 }
 
 // The [[phase]] tables by name.

@@ -95,6 +95,8 @@ std::string check_extra(Extra extra, Value& v, Type type) {
     }
     case Extra::Kernel:
       return v.s == "auto" || v.s == "general" ? "" : "must be 'auto' or 'general', got '" + v.s + "'";
+    case Extra::Partition:
+      return v.s == "grid" || v.s == "metis" ? "" : "must be 'grid' or 'metis', got '" + v.s + "'";
     case Extra::Solver:
       return v.s == "lmvm" || v.s == "bncg" || v.s == "fire" ? ""
                                                              : "must be 'lmvm', 'bncg' or 'fire', got '" + v.s + "'";
@@ -152,6 +154,12 @@ const std::vector<KeySpec<Job>>& job_keys() {
       // default 0.2 * radius_mean and upper bound 2 * radius_mean, in job.cpp
       {"neighbors", "skin", Type::Float, kPositive, Need::Optional, nullptr,
        [](Job& j, V v) { j.neighbors.skin = v.x; }},
+      {"decomposition", "kind", Type::String, kAny, Need::Optional, "\"grid\"",
+       [](Job& j, V v) { j.decomposition.kind = v.s; }, 0, Extra::Partition},
+      {"decomposition", "rebalance", Type::Bool, kAny, Need::Optional, "true",
+       [](Job& j, V v) { j.decomposition.rebalance = v.b; }},
+      {"decomposition", "rebalance_threshold", Type::Float, R('[', 1, kInf, ')'), Need::Optional, "1.1",
+       [](Job& j, V v) { j.decomposition.rebalance_threshold = v.x; }},
       {"decomposition", "grid", Type::Int3, R('[', 0, INT_MAX, ']'), Need::Optional, "[0, 0, 0]",
        [](Job& j, V v) { copy_list(j.decomposition.grid, v); }, 0, Extra::GridRule},
       {"output", "every", Type::Int, R('[', 1, kInf, ')'), Need::Optional, "1000",

@@ -32,6 +32,7 @@ enum class Extra {
   GridRule,    // array either all 0 or all >= 1
   Integrator,  // "predictor" or "half-step"
   Kernel,      // "auto" or "general"
+  Partition,   // decomposition.kind: "grid" or "metis"
   Solver,      // "lmvm", "bncg" or "fire"
 };
 

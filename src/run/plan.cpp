@@ -13,30 +13,39 @@ namespace pardem {
 namespace {
 
 // A minimize phase grows the ghost layer by twice its migrate_distance (src/run/minimize_phase.cpp):
-// that layer must fit in a region of the decomposition. The same distance on every rank count
-// keeps the solves, and so the result, independent of it.
+// that layer must fit the decomposition (the grid's regions, the METIS cells). The same distance
+// on every rank count keeps the solves, and so the result, independent of it.
 void check_minimize_margins(const io::Job& job, const std::vector<PhasePlan>& plan, const Decomposition& dec,
                             double rc) {
   for (const auto& p : plan) {
     if (p.spec.kind != io::PhaseKind::Minimize || p.steps == 0) continue;
-    for (int a = 0; a < 3; ++a) {
-      double begin = 0, width = 0;
-      dec.extent(a, begin, width);
-      const double layer = rc + 2.0 * p.migrate_distance, region = width * p.box_min[a];
-      if (width < 1.0 && region < layer)
-        throw JobError(
-            format("%s: %.4g makes the minimiser's ghost layer %.4g (cutoff + 2 x migrate_distance) "
-                   "wider than the regions along %c (%.4g): use a smaller migrate_distance or fewer ranks",
-                   job.locate("phase." + p.spec.name + ".migrate_distance").c_str(), p.migrate_distance, layer,
-                   "xyz"[a], region));
+    const double layer = rc + 2.0 * p.migrate_distance;
+    std::array<double, 3> halo;
+    for (int a = 0; a < 3; ++a) halo[a] = layer / p.box_min[a];
+    try {
+      dec.check_halo(halo);
+    } catch (const Error& e) {
+      throw JobError(format(
+          "%s: %.4g makes the minimiser's ghost layer %.4g (cutoff + 2 x migrate_distance) too "
+          "wide (%s): use a smaller migrate_distance or fewer ranks",
+          job.locate("phase." + p.spec.name + ".migrate_distance").c_str(), p.migrate_distance, layer, e.what()));
     }
   }
+}
+
+// The widest ghost layer of the run: the cutoff, grown by a minimize phase's margin.
+double widest_layer(const std::vector<PhasePlan>& plan, double rc) {
+  double layer = rc;
+  for (const auto& p : plan)
+    if (p.spec.kind == io::PhaseKind::Minimize && p.steps > 0) layer = std::max(layer, rc + 2.0 * p.migrate_distance);
+  return layer;
 }
 
 }  // namespace
 
 std::unique_ptr<Decomposition> job_decomposition(const io::Job& job, const std::vector<PhasePlan>& plan,
-                                                 const Vec3& box, double rc, int rank, int size) {
+                                                 const Vec3& box, double rc, const Comm& comm) {
+  const int size = comm.size();
   // Decomposition: the smallest box of the whole job decides.
   Vec3 Lmin = box;
   for (const auto& p : plan) Lmin = Lmin.cwiseMin(p.box_min);
@@ -63,11 +72,19 @@ std::unique_ptr<Decomposition> job_decomposition(const io::Job& job, const std::
                    job.locate("decomposition.grid").c_str(), dims[a], "xyz"[a], Lmin[a] / dims[a], rc));
   }
   DecompositionRequest request;
-  request.kind = DecompositionKind::Cartesian;
+  request.kind = job.decomposition.kind == "metis" ? DecompositionKind::Metis : DecompositionKind::Cartesian;
   request.grid = dims;
   request.smallest_box = Lmin;
   request.cutoff = rc;
-  auto dec = make_decomposition(request, rank, size);
+  request.layer = widest_layer(plan, rc);
+  std::unique_ptr<Decomposition> dec;
+  try {
+    dec = make_decomposition(request, comm);
+  } catch (const JobError&) {
+    throw;
+  } catch (const Error& e) {
+    throw JobError(format("%s: %s", job.locate("decomposition.kind").c_str(), e.what()));
+  }
   check_minimize_margins(job, plan, *dec, rc);
   return dec;
 }
@@ -142,6 +159,8 @@ EngineConfig engine_config(const io::Job& job, const Derived& d) {
   c.r_max = d.r_max;
   c.max_overlap = job.safety.max_overlap;
   c.tc_min = d.tc_min;
+  const auto& dec = job.decomposition;
+  c.rebalance_threshold = dec.kind == "metis" && dec.rebalance ? dec.rebalance_threshold : 0.0;
   return c;
 }
 

@@ -118,7 +118,15 @@ void Simulation::final_report() {
   getrusage(RUSAGE_SELF, &ru);
   const std::int64_t rss = static_cast<std::int64_t>(ru.ru_maxrss) * 1024;  // Linux: kB
   const std::int64_t rss_max = comm_.max(rss), rss_sum = comm_.sum(rss);
+  const std::int64_t moved = engine_->particles_moved();
   if (opt_.quiet) return;
+  // Counted, not timed: the force loop waits for the rank with the longest pair list.
+  log_info(
+      format("balance: force-loop work (pair-list entries) max/mean over ranks %.4f over the run, %.4f at the "
+             "last rebuild, %.4f at worst; %lld rebalances (%.3f s, %lld particles moved), decomposition %s",
+             engine_->work_imbalance(), engine_->work_imbalance_now(), engine_->work_imbalance_worst(),
+             static_cast<long long>(engine_->rebalances()), engine_->rebalance_seconds(), static_cast<long long>(moved),
+             engine_->decomposition().describe().c_str()));
   log_info(
       format("halo: ghosts per rank %lld / %.0f / %lld (min / mean / max), up to %lld neighbor ranks, "
              "%.0f bytes sent per step by the busiest rank",

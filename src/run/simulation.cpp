@@ -34,8 +34,7 @@ Simulation::Simulation(const Comm& comm, io::Job job, RunOptions options)
     progress_.run_id = folder_->claim(opt_.restart, progress_.run_id, opt_.overwrite);
   }
   const EngineConfig config = engine_config(job_, derived_);
-  auto decomposition =
-      job_decomposition(job_, plan_, init.box, 2.0 * config.r_max + config.skin, comm_.rank(), comm_.size());
+  auto decomposition = job_decomposition(job_, plan_, init.box, 2.0 * config.r_max + config.skin, comm_);
   engine_ = std::make_unique<Engine>(comm_, config, std::move(decomposition), Box(init.box), Box(init.box_ref),
                                      std::move(init.rows), std::move(init.records),
                                      progress_.from_checkpoint ? EngineStart::Resume : EngineStart::Fresh);

@@ -47,7 +47,7 @@ std::unique_ptr<Decomposition> grid(const Comm& comm, std::array<int, 3> dims, c
   req.grid = dims;
   req.smallest_box = box;
   req.cutoff = cutoff;
-  return make_decomposition(req, comm.rank(), comm.size());
+  return make_decomposition(req, comm);
 }
 
 // Every particle's (id -> position, velocity, force) on every rank.

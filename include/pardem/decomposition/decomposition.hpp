@@ -9,6 +9,7 @@
 
 #include "pardem/core/fixed_point.hpp"
 #include "pardem/core/types.hpp"
+#include "pardem/parallel/comm.hpp"
 
 namespace pardem {
 
@@ -23,11 +24,19 @@ class Decomposition {
   virtual void halo_ranks(const FixedPos& p, const std::array<double, 3>& halo, std::vector<int>& out) const = 0;
   // The ranks this rank exchanges particles with (a symmetric relation, sorted, self excluded).
   virtual const std::vector<int>& neighbor_ranks() const = 0;
-  // This rank's region along an axis: fractional [begin, begin + width), cyclic.
+  // An interval that holds this rank's region along an axis: fractional [begin, begin + width),
+  // cyclic (the region itself for the grid; the cells' bounding interval for a graph partition).
   virtual void extent(int axis, double& begin, double& width) const = 0;
   // Throws Error if a halo this wide would need ghosts from beyond the adjacent regions.
   virtual void check_halo(const std::array<double, 3>& halo) const = 0;
   virtual std::string describe() const = 0;
+  // Collective: a new decomposition balanced for the measured work of this rank's n owned
+  // particles (pos, work), or null if this kind does not rebalance (the grid).
+  virtual std::unique_ptr<Decomposition> rebalanced(const Comm& comm, const FixedPos* pos, const std::int64_t* work,
+                                                    Index n) const {
+    (void)comm, (void)pos, (void)work, (void)n;
+    return nullptr;
+  }
 };
 
 // A px * py * pz grid of equal slabs (in fractional coordinates).

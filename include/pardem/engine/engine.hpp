@@ -41,6 +41,9 @@ struct EngineConfig {
   double r_max = 0.0;        // largest radius of all particles: the cutoff is 2 r_max + skin
   double max_overlap = 0.6;  // blow-up: delta / min(a_i, a_j) above this stops the run
   double tc_min = 0.0;       // contact time of the lightest pair (only in diagnoses)
+  // Rebalance (a decomposition that can: METIS) at a rebuild of the step loop when the largest
+  // pair list over ranks exceeds this times the mean (0: never).
+  double rebalance_threshold = 0.0;
 };
 
 // Flags any rank may raise for the caller in the step's one reduction (a signal arrived, a
@@ -150,6 +153,14 @@ class Engine {
   }
   std::int64_t rebuilds() const { return rebuilds_; }
   std::int64_t work() const { return static_cast<std::int64_t>(list_.size()); }  // this rank's pair-list entries
+  // Max over ranks / mean of the force-loop work (pair-list entries), summed over the force
+  // evaluations so far (what a step-synchronous run waits for), and at the last rebuild.
+  double work_imbalance() const;
+  double work_imbalance_now() const;
+  double work_imbalance_worst() const { return work_worst_; }  // the largest at a rebuild of the step loop
+  std::int64_t rebalances() const { return rebalances_; }
+  double rebalance_seconds() const { return rebalance_seconds_; }  // repartitions + moves + rebuilds (max over ranks)
+  std::int64_t particles_moved() const;  // collective: by decomposition switches, over all ranks
   std::int64_t pairs_evaluated() const { return pairs_evaluated_; }
   std::int64_t pairs_touching() const { return pairs_touching_; }
   Timers& timers() { return timers_; }
@@ -157,6 +168,9 @@ class Engine {
 
  private:
   void rebuild(bool new_keys, bool migrate);
+  void move_to(std::unique_ptr<Decomposition> next);
+  void measure_work();
+  void maybe_rebalance();
   void forces(bool record, double spring_dt);
   bool rebuild_due(double max_displacement) const;
   void check_step(const std::array<double, 6>& red, const std::array<double, 6>& mine, double max_step);
@@ -185,6 +199,11 @@ class Engine {
   double time_ = 0.0;
   std::int64_t step_ = 0, rebuilds_ = 0;
   std::int64_t pairs_evaluated_ = 0, pairs_touching_ = 0;  // summed over evaluations (this rank)
+  double work_max_now_ = 0.0, work_mean_now_ = 0.0;        // at the last rebuild (all ranks)
+  double work_max_sum_ = 0.0, work_mean_sum_ = 0.0;        // summed over evaluations
+  double work_worst_ = 1.0;                                // the largest at a step-loop rebuild
+  std::int64_t rebalances_ = 0, moved_ = 0;
+  double rebalance_seconds_ = 0.0;
   Timers timers_;
 };
 

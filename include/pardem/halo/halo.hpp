@@ -34,6 +34,8 @@ class Halo {
   void forward(ParticleStore& s, bool friction);
 
   const HaloStats& stats() const { return stats_; }
+  // The counters of a halo this one replaces (a new decomposition): they count over the run.
+  void carry_stats(const HaloStats& from) { stats_ = from; }
 
  private:
   // Sends send[k] to neighbor k and receives recv[k] from it (sizes exchanged first).

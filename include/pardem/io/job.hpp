@@ -90,7 +90,10 @@ struct Job {
   } neighbors;
 
   struct Decomposition {
-    std::array<int, 3> grid{0, 0, 0};  // ranks per axis; all 0 = automatic
+    std::string kind = "grid";         // or "metis" (a graph partition of the cell grid)
+    std::array<int, 3> grid{0, 0, 0};  // grid: ranks per axis; all 0 = automatic
+    bool rebalance = true;             // metis: repartition when the work is uneven
+    double rebalance_threshold = 1.1;  // metis: ... when max/mean pair-list work exceeds this
   } decomposition;
 
   struct Output {

@@ -72,6 +72,6 @@ std::vector<PhasePlan> plan_phases(const io::Job& job, const Derived& d, const R
 // The decomposition the job asks for on `size` ranks, checked against the smallest box of the
 // plan (JobError naming the key otherwise).
 std::unique_ptr<Decomposition> job_decomposition(const io::Job& job, const std::vector<PhasePlan>& plan,
-                                                 const Vec3& box, double cutoff, int rank, int size);
+                                                 const Vec3& box, double cutoff, const Comm& comm);
 
 }  // namespace pardem
