@@ -16,7 +16,7 @@ std::unique_ptr<Decomposition> make_decomposition(const DecompositionRequest& re
     }
     case DecompositionKind::Metis: {
       const double layer = std::max(request.layer, request.cutoff);
-      return MetisDecomposition::uniform(comm, MetisDecomposition::choose_cells(request.smallest_box, layer),
+      return MetisDecomposition::uniform(comm, MetisDecomposition::choose_cells(request.smallest_box, layer, size),
                                          request.seed);
     }
   }

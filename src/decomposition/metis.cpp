@@ -77,9 +77,16 @@ int MetisDecomposition::cell_of(const FixedPos& p) const {
   return c[0] + cells_[0] * (c[1] + cells_[1] * c[2]);
 }
 
-std::array<int, 3> MetisDecomposition::choose_cells(const Vec3& smallest_box, double layer) {
+std::array<int, 3> MetisDecomposition::choose_cells(const Vec3& smallest_box, double layer, int parts) {
+  // Cells as narrow as the layer allows, unless that makes more than kCellsPerPart per rank: a
+  // finer graph balances no better than ~1 / kCellsPerPart and costs METIS, the table and the
+  // broadcast more (50000 particles at volume fraction 0.12 would be 46^3 cells).
+  constexpr double kCellsPerPart = 512;
+  double width = layer;
+  const double volume = smallest_box[0] * smallest_box[1] * smallest_box[2];
+  width = std::max(width, std::cbrt(volume / (kCellsPerPart * parts)));
   std::array<int, 3> n{1, 1, 1};
-  for (int a = 0; a < 3; ++a) n[a] = std::max(1, static_cast<int>(std::floor(smallest_box[a] / layer)));
+  for (int a = 0; a < 3; ++a) n[a] = std::max(1, static_cast<int>(std::floor(smallest_box[a] / width)));
   return n;
 }
 

@@ -123,7 +123,9 @@ TEST(Metis, UniformPartitionIsContiguousBalancedAndTheSameOnEveryRank) {
   req.cutoff = 2.5;
   const auto dec = make_decomposition(req, comm);
   const auto& m = dynamic_cast<const MetisDecomposition&>(*dec);
-  EXPECT_EQ(m.cells(), (std::array<int, 3>{8, 6, 6}));
+  EXPECT_EQ(m.cells(), (std::array<int, 3>{8, 6, 6}));  // as narrow as the cutoff allows
+  // A large dilute box: cells wider than the cutoff, about 512 per rank.
+  EXPECT_EQ(MetisDecomposition::choose_cells(Vec3(120, 120, 120), 2.6, 4), (std::array<int, 3>{12, 12, 12}));
   std::vector<int> table = m.table(), lowest = table;
   MPI_Allreduce(MPI_IN_PLACE, lowest.data(), static_cast<int>(lowest.size()), MPI_INT, MPI_MIN, comm.raw());
   EXPECT_EQ(table, lowest);

@@ -14,7 +14,10 @@ Time per step on P ranks (per-particle and per-ghost costs measured here; latenc
 c_p: step time per owned particle on 1 rank; c_g: pack/send/unpack per ghost; c_dup: the pair work
 a ghost adds (pairs across ranks are computed on both sides, ~half a particle's contacts).
 
-usage: tools/bench/halo_scaling.py [--packing CSV] [--ranks 1,2,3,4,6,8] [--steps 300]
+With --kinds grid,metis every rank count runs once per decomposition kind, and only the halo
+table is written (ghosts per rank and bytes per step, grid against METIS; the model is the grid's).
+
+usage: tools/bench/halo_scaling.py [--packing CSV] [--ranks 1,2,3,4,6,8] [--steps 300] [--kinds grid]
 """
 import argparse
 import json
@@ -25,6 +28,7 @@ import subprocess
 import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+BINARY = [os.path.join(ROOT, "build/bin/pardem-mpi")]  # --binary
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 
@@ -67,38 +71,73 @@ def model(L, n_particles, h, dims):
     return n * (grown - l[0] * l[1] * l[2])
 
 
+def measure(work, p, kind, box):
+    """One run on p ranks with decomposition `kind`: its halo and memory figures."""
+    cmd = ["mpirun", "-np", str(p), BINARY[0], "job.toml", "--output", "out",
+           "--overwrite", "--set", 'decomposition.kind="%s"' % kind]
+    out = subprocess.run(cmd, cwd=work, capture_output=True, text=True, env=env()).stdout
+    grid = re.search(r"cartesian (\d+) x (\d+) x (\d+)", out)
+    dims = [int(x) for x in grid.groups()] if grid else None
+    n = int(re.search(r"N = (\d+)", out).group(1))
+    rmax = float(re.search(r"radii \[[0-9.]+, ([0-9.]+)\]", out).group(1))
+    skin = float(re.search(r"neighbor skin ([0-9.]+)", out).group(1))
+    g = re.search(r"ghosts per rank (\d+) / ([0-9.]+) / (\d+).*up to (\d+) neighbor ranks, ([0-9.]+) bytes", out)
+    t = re.search(r"done: (\d+) steps in ([0-9.]+) s wall", out)
+    halo_s = float(re.search(r"halo ([0-9.]+)/([0-9.]+)", out).group(2))
+    mem = re.search(r"memory: max resident ([0-9.]+) MB per rank", out)
+    bal = re.search(r"over ranks ([0-9.]+) over the run", out)
+    layout = re.search(r"decomposition (cartesian [0-9 x]+|metis [^,]*?cells per rank\))", out).group(1)
+    r = dict(ranks=p, kind=kind, layout=layout, dims=dims, n=n, ghosts_min=int(g.group(1)),
+             ghosts_mean=float(g.group(2)), ghosts_max=int(g.group(3)), neighbors=int(g.group(4)),
+             bytes_per_step=float(g.group(5)), model=model(box, n, 2 * rmax + skin, dims) if dims else float("nan"),
+             steps=int(t.group(1)), wall=float(t.group(2)), halo_s=halo_s, rss_mb=float(mem.group(1)),
+             work_imbalance=float(bal.group(1)))
+    print("P = %d (%s): ghosts/rank %.0f (model %.0f), %d neighbors, %.0f B/step, work max/mean %.3f" %
+          (p, layout, r["ghosts_mean"], r["model"], r["neighbors"], r["bytes_per_step"], r["work_imbalance"]),
+          flush=True)
+    return r
+
+
+def kinds_report(args, csv, box, rows):
+    lines = ["# Halo of pardem-mpi: grid against METIS", "",
+             "Packing: %s (N = %d, box %.4g x %.4g x %.4g), `tools/bench/halo_scaling.py --ranks %s --steps %d "
+             "--kinds %s`; sizes, not times (oversubscribed)." % (csv, rows[0]["n"], *box, args.ranks, args.steps,
+                                                                 args.kinds), "",
+             "| ranks | decomposition | ghosts per rank (min / mean / max) | grid model | neighbor ranks (max) "
+             "| bytes sent per step (busiest rank) | work max/mean | max RSS per rank (MB) |",
+             "|---:|---|---|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        lines.append("| %d | %s | %d / %.0f / %d | %s | %d | %.0f | %.3f | %.0f |" % (
+            r["ranks"], r["layout"], r["ghosts_min"], r["ghosts_mean"], r["ghosts_max"],
+            "%.0f" % r["model"] if r["dims"] else "-", r["neighbors"], r["bytes_per_step"], r["work_imbalance"],
+            r["rss_mb"]))
+    report = "\n".join(lines) + "\n"
+    print(report)
+    os.makedirs(os.path.dirname(args.out), exist_ok=True)
+    open(args.out + ".md", "w").write(report)
+    json.dump(rows, open(args.out + ".json", "w"), indent=1)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--packing")
     ap.add_argument("--ranks", default="1,2,3,4,6,8")
     ap.add_argument("--steps", type=int, default=300)
+    ap.add_argument("--binary", default=BINARY[0], help="the pardem-mpi to run (default build/bin/pardem-mpi)")
     ap.add_argument("--out", default=os.path.join(ROOT, "tools/bench/results/halo-scaling"))
     ap.add_argument("--latency", type=float, default=2e-6, help="assumed network latency per message (s)")
+    ap.add_argument("--kinds", default="grid", help="decomposition kinds, e.g. grid,metis (then: the halo table only)")
     args = ap.parse_args()
+    BINARY[0] = os.path.abspath(args.binary)
     csv = packing(args.packing)
     box = [float(x) for x in open(csv).readline().split()[2:5]]
     work = "/tmp/bench-work/halo"
     os.makedirs(work, exist_ok=True)
     open(os.path.join(work, "job.toml"), "w").write(job(csv, args.steps))
-    rows = []
-    for p in [int(x) for x in args.ranks.split(",")]:
-        out = subprocess.run(["mpirun", "-np", str(p), os.path.join(ROOT, "build/bin/pardem-mpi"), "job.toml", "--output", "out"],
-                             cwd=work, capture_output=True, text=True, env=env()).stdout
-        dims = [int(x) for x in re.search(r"cartesian (\d+) x (\d+) x (\d+)", out).groups()]
-        n = int(re.search(r"N = (\d+)", out).group(1))
-        rmax = float(re.search(r"radii \[[0-9.]+, ([0-9.]+)\]", out).group(1))
-        skin = float(re.search(r"neighbor skin ([0-9.]+)", out).group(1))
-        g = re.search(r"ghosts per rank (\d+) / ([0-9.]+) / (\d+).*up to (\d+) neighbor ranks, ([0-9.]+) bytes", out)
-        t = re.search(r"done: (\d+) steps in ([0-9.]+) s wall", out)
-        halo_s = float(re.search(r"halo ([0-9.]+)/([0-9.]+)", out).group(2))
-        mem = re.search(r"memory: max resident ([0-9.]+) MB per rank", out)
-        rows.append(dict(ranks=p, dims=dims, n=n, ghosts_min=int(g.group(1)), ghosts_mean=float(g.group(2)),
-                         ghosts_max=int(g.group(3)), neighbors=int(g.group(4)), bytes_per_step=float(g.group(5)),
-                         model=model(box, n, 2 * rmax + skin, dims), steps=int(t.group(1)), wall=float(t.group(2)),
-                         halo_s=halo_s, rss_mb=float(mem.group(1))))
-        r = rows[-1]
-        print("P = %d (%s): ghosts/rank %.0f (model %.0f), %d neighbors, %.0f B/step" %
-              (p, "x".join(map(str, dims)), r["ghosts_mean"], r["model"], r["neighbors"], r["bytes_per_step"]), flush=True)
+    kinds = args.kinds.split(",")
+    rows = [measure(work, p, kind, box) for p in [int(x) for x in args.ranks.split(",")] for kind in kinds]
+    if kinds != ["grid"]:
+        return kinds_report(args, csv, box, rows)
     # Costs from the 1- and 2-rank runs (this machine; oversubscribed larger counts are not timed).
     one = rows[0]
     c_p = one["wall"] / one["steps"] / one["n"]

@@ -7,7 +7,7 @@ interleaved grid / METIS (min / median / max; the machine is shared and noisy).
 The starting state: N = 50000 spheres (radii uniform in [0.9, 1.1], seed 14) on a jittered
 simple cubic lattice (spacing L/50) filling x in [0, 0.4 L) of a cubic box of side L set by the
 overall volume fraction 0.12, velocities normal with rms speed 0.3, no rotation.
-usage: tools/bench/metis_scene.py [--ranks 4] [--wall-ranks 2] [--repeats 3] [--wall-duration 20]
+usage: tools/bench/metis_scene.py [--ranks 4] [--wall-ranks 2] [--repeats 3] [--wall-duration 10]
        [--work DIR] [--out tools/bench/results/metis-scene]"""
 import argparse
 import json
@@ -22,6 +22,7 @@ import sys
 import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+BINARY = [os.path.join(ROOT, "build/bin/pardem-mpi")]  # --binary
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from halo_scaling import env  # noqa: E402
 
@@ -45,7 +46,7 @@ def write_state(path, n_side=(20, 50, 50), phi=0.12, v_rms=0.3, seed=14):
 
 
 def run(work, ranks, out, extra):
-    cmd = ["mpirun", "-np", str(ranks), os.path.join(ROOT, "build/bin/pardem-mpi"), "slab-gas.toml",
+    cmd = ["mpirun", "-np", str(ranks), BINARY[0], "slab-gas.toml",
            "--output", out, "--overwrite"] + extra
     r = subprocess.run(cmd, cwd=work, capture_output=True, text=True, env=env())
     if r.returncode != 0:
@@ -61,7 +62,9 @@ def run(work, ranks, out, extra):
                 ghosts_mean=float(g.group(2)), bytes_per_step=float(g.group(5)))
 
 
-KINDS = {"grid": ['--set', 'decomposition.kind="grid"'], "metis": []}
+KINDS = {"grid": ['--set', 'decomposition.kind="grid"'], "metis": [],
+         # a rebalance at every rebuild: what one repartition + migration costs
+         "metis-forced": ["--set", "decomposition.rebalance_threshold=1.0"]}
 
 
 def main():
@@ -69,20 +72,24 @@ def main():
     ap.add_argument("--ranks", type=int, default=4)
     ap.add_argument("--wall-ranks", type=int, default=2)
     ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--wall-duration", type=float, default=20.0)
+    ap.add_argument("--wall-duration", type=float, default=10.0)
     ap.add_argument("--work", default="/tmp/bench-work/metis-scene")
+    ap.add_argument("--configs", default="grid,metis,metis-forced", help="of %s (counted work)" % ",".join(KINDS))
+    ap.add_argument("--binary", default=BINARY[0], help="the pardem-mpi to run (default build/bin/pardem-mpi)")
     ap.add_argument("--out", default=os.path.join(ROOT, "tools/bench/results/metis-scene"))
     args = ap.parse_args()
+    BINARY[0] = os.path.abspath(args.binary)
     os.makedirs(args.work, exist_ok=True)
     shutil.copy(os.path.join(ROOT, "tools/bench/jobs/slab-gas.toml"), args.work)
     n, L = write_state(os.path.join(args.work, "slab-gas.csv"))
-    res = {"n": n, "box": L, "work": {}, "wall": {k: [] for k in KINDS}}
-    for kind, extra in KINDS.items():  # counted work: no timing, any load
-        res["work"][kind] = run(args.work, args.ranks, "w-" + kind, extra)
+    timed = {k: KINDS[k] for k in ("grid", "metis")}
+    res = {"n": n, "box": L, "work": {}, "wall": {k: [] for k in timed}}
+    for kind in args.configs.split(","):  # counted work: no timing, any load
+        res["work"][kind] = run(args.work, args.ranks, "w-" + kind, KINDS[kind])
         print(kind, res["work"][kind], flush=True)
     short = ["--set", "phase.expand.duration=%g" % args.wall_duration]
     for rep in range(args.repeats):  # interleaved: grid, metis, grid, metis, ...
-        for kind, extra in KINDS.items():
+        for kind, extra in timed.items():
             res["wall"][kind].append(run(args.work, args.wall_ranks, "t-" + kind, extra + short))
             print(rep, kind, res["wall"][kind][-1]["wall"], flush=True)
     cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "?")
@@ -91,10 +98,11 @@ def main():
     lines = ["# Grid against METIS on the expanding slab (tools/bench/jobs/slab-gas.toml)", "",
              "Machine: %s (%s, nproc %d, load average at the end %s); shared: another pardem-mpi uses one core." %
              (cpu, platform.node(), os.cpu_count(), " ".join(load)),
-             "Command: `tools/bench/metis_scene.py --ranks %d --wall-ranks %d --repeats %d --wall-duration %g`. "
-             "N = %d, box %.4g." % (args.ranks, args.wall_ranks, args.repeats, args.wall_duration, n, L), "",
+             "Command: `tools/bench/metis_scene.py --ranks %d --wall-ranks %d --repeats %d --wall-duration %g --configs %s`"
+             ". N = %d, box %.4g." % (args.ranks, args.wall_ranks, args.repeats, args.wall_duration, args.configs, n, L),
+             "",
              "Force-loop work (pair-list entries per rank, counted not timed) on %d ranks, the whole run "
-             "(duration 80):" % args.ranks, "",
+             "(duration 40):" % args.ranks, "",
              "| decomposition | max/mean over the run | at worst (a rebuild) | at the end | rebalances | their cost (s, all) "
              "| per rebalance (s) | particles moved | rebuilds | ghosts per rank | bytes per step |",
              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
@@ -107,6 +115,8 @@ def main():
               (args.wall_ranks, args.wall_duration, args.repeats), "",
               "| decomposition | min | median | max | max/mean work over the run |", "|---|---:|---:|---:|---:|"]
     for kind, runs in res["wall"].items():
+        if not runs:
+            continue
         t = sorted(r["wall"] for r in runs)
         lines.append("| %s | %.2f | %.2f | %.2f | %.3f |" % (kind, t[0], statistics.median(t), t[-1],
                                                             runs[0]["imbalance_run"]))

@@ -19,8 +19,9 @@ class MetisDecomposition : public Decomposition {
   // `owner_of_cell`: cells x fastest, values in [0, size); the same table on every rank.
   MetisDecomposition(int rank, int size, const std::array<int, 3>& cells, std::vector<int> owner_of_cell, int seed);
 
-  // Cells per axis: floor(smallest_box / layer), at least 1 (layer: the widest ghost layer).
-  static std::array<int, 3> choose_cells(const Vec3& smallest_box, double layer);
+  // Cells per axis: floor(smallest_box / w), at least 1, with w = layer (the widest ghost layer)
+  // or wider, so that there are at most about 512 cells per part.
+  static std::array<int, 3> choose_cells(const Vec3& smallest_box, double layer, int parts);
   // Collective: a partition of cells of weight 1 each (start-up: no particle is known yet).
   static std::unique_ptr<MetisDecomposition> uniform(const Comm& comm, const std::array<int, 3>& cells, int seed);
 
