@@ -8,8 +8,10 @@ two series, three seeds, on 1 MPI rank, one realization again on 2):
 - the records hold physics: v0 = 0.66, fractions summing to 1, |signed axial stress| <= S_dev
   everywhere and above 0.8 S_dev at tau = 0.5, a lateral turn of the stress on unloading, the
   90 %-of-max strain below the strain of the maximum;
+- a branch series starts from its source series' relaxed packing of the same seed (and refuses
+  until that exists);
 - the report replaces the claim table between its markers, with "undecided" verdicts for n = 3,
-  paired differences on the three common seeds, and writes the figures.
+  paired differences on the three common seeds, the control's paired table, and writes the figures.
 usage: test_ensemble.py SOURCE_DIR SCRATCH_DIR BINARY"""
 import json
 import os
@@ -94,6 +96,19 @@ for series in ("mu0.1", "mu0.01"):
         assert x["seed"] == seed and x["run"].endswith("particles.seed=%d" % seed)
     assert len({json.dumps(rec(series, sd)["scalars"]["s_dev_peak"]) for sd in (11, 12, 13)}) == 3  # seeds differ
 
+# A branch series (start_from = "mu0.01"): it needs its source's run of the same seed, says so,
+# and then starts from exactly that packing (volume fraction and contacts bitwise; the pressure to
+# 1e-6: friction 0.1 instead of 0.01 changes the forces of the contacts at the Coulomb limit).
+r = ens("run", "--series", "mu0.1-from-mu0.01", "--seeds", "12", "--nice", "0", wdir=two, check=False)
+assert r.returncode != 0 and "run tools/pardem-ensemble run --series mu0.01 --seeds 12 first" in r.stderr, r.stderr
+ens("run", "--series", "mu0.1-from-mu0.01", "--seeds", "11-12", "--nice", "0")
+for seed in (11, 12):
+    b, src = rec("mu0.1-from-mu0.01", seed), rec("mu0.01", seed)
+    assert b["mu"] == 0.1 and b["seed"] == seed and b["scalars"]["relax_end_t"] is None
+    assert b["scalars"]["v0"] == src["scalars"]["v0"] and b["scalars"]["C0"] == src["scalars"]["C0"]
+    assert abs(b["scalars"]["p0"] / src["scalars"]["p0"] - 1) < 1e-6, (b["scalars"]["p0"], src["scalars"]["p0"])
+    assert b["scalars"]["s_dev_peak"] != rec("mu0.1", seed)["scalars"]["s_dev_peak"]   # another packing than mu0.1's
+
 # Report: claim table between markers, figures.
 repro = os.path.join(work, "reproduction.md")
 with open(repro, "w") as f:
@@ -102,7 +117,10 @@ ens("report", "--figures", os.path.join(work, "figures"), "--reproduction", repr
 text = open(repro).read()
 assert text.startswith("# head") and text.rstrip().endswith("tail") and "\nold\n" not in text, text
 assert "| claim | the paper |" in text and "undecided (n < 5)" in text and "reproduced |" not in text
-assert "mu0.1: 3, mu0.01: 3" in text
+assert "mu0.1: 3, mu0.01: 3, mu0.1-from-mu0.01: 2" in text
+ctl = [ln for ln in text.splitlines() if ln.startswith("| mu0.1-from-mu0.01 |")]
+assert len(ctl) >= 10 and any("| v0 |" in ln for ln in ctl), ctl   # paired against mu0.1 on seeds 11, 12
+assert all("(n = 2)" in ln for ln in ctl), ctl
 row = [ln for ln in text.splitlines() if ln.startswith("| S_dev maximum grows with mu")][0]
 assert "(n = 3)" in row and "no realization" in row, row   # 0.1 - 0.01 paired on 3 seeds; no mu = 0 series
 for n in ("ens_fig1_stress.png", "ens_fig2_fabric.png", "ens_fig3_fractions.png"):

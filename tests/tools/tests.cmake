@@ -10,7 +10,7 @@ set_tests_properties(tools_recompute PROPERTIES FIXTURES_REQUIRED tools_runs TIM
 add_test(NAME tools_figures_summary COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_figures_summary.py
          ${PROJECT_SOURCE_DIR} ${_tools_scratch})
 set_tests_properties(tools_figures_summary PROPERTIES FIXTURES_REQUIRED tools_runs TIMEOUT 300)
-# The ensemble driver on a miniature real campaign (its own runs: 7 short N = 600 runs, one on 2 ranks).
+# The ensemble driver on a miniature real campaign (its own runs: 9 short N = 600 runs, one on 2 ranks).
 add_test(NAME tools_ensemble COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_ensemble.py
          ${PROJECT_SOURCE_DIR} ${_tools_scratch}-ensemble $<TARGET_FILE:pardem-mpi>)
 set_tests_properties(tools_ensemble PROPERTIES TIMEOUT 1500 PROCESSORS 2)

@@ -51,9 +51,43 @@ def record_path(series, seed):
     return os.path.join(PLACES["records"], series, "seed%d.json" % seed)
 
 
-def last_phase(job):
+def phases(job):
     with open(os.path.join(ROOT, job), "rb") as f:
-        return tomllib.load(f)["phase"][-1]["name"]
+        return [p["name"] for p in tomllib.load(f)["phase"]]
+
+
+def last_phase(job):
+    return phases(job)[-1]
+
+
+def start_checkpoint(cfg, series, seed):
+    """The checkpoint a series with ``start_from = "<series>"`` starts from: the end of that
+    series' phase ``start_phase`` (default "relax") in its run of the same seed, so that both
+    series share one packing (e.g. the common frictionless preparation of the mu = 0 series)."""
+    s = cfg["by_name"][series]
+    if "start_from" not in s:
+        return None
+    src = s["start_from"]
+    if src not in cfg["by_name"]:
+        raise SystemExit("series %s: start_from = %r is not a series of the campaign" % (series, src))
+    path = os.path.join(run_dir(src, seed), "checkpoint-%s.h5" % s.get("start_phase", "relax"))
+    if not os.path.exists(path):
+        raise SystemExit("[%s seed %d] starts from %s, which does not exist yet: run "
+                         "tools/pardem-ensemble run --series %s --seeds %d first" % (series, seed, path, src, seed))
+    return path
+
+
+def campaign_sets(cfg, job):
+    """The campaign-wide --set values that apply to a job: a `phase.NAME.key` setting only if the
+    job has a phase NAME (a branch job that starts from a checkpoint has no preparation phases)."""
+    names = set(phases(job))
+    out = []
+    for kv in cfg.get("set", []):
+        parts = kv.split("=", 1)[0].split(".")
+        if parts[0] == "phase" and len(parts) > 2 and parts[1] not in names:
+            continue
+        out.append(kv)
+    return out
 
 
 def newest_checkpoint(out_dir):
@@ -74,7 +108,10 @@ def command(cfg, series, seed, ranks, binary, nice):
     s = cfg["by_name"][series]
     cmd = (["nice", "-n", str(nice)] if nice else []) + ["mpirun", "-np", str(ranks), binary, s["job"],
                                                          "--output", run_dir(series, seed)]
-    for kv in ["particles.seed=%d" % seed] + cfg.get("set", []) + s.get("set", []):
+    start = start_checkpoint(cfg, series, seed)
+    # particles.seed is unused by a job that starts from a checkpoint, but it names the realization
+    first = ["particles.seed=%d" % seed] + (['particles.start_from="%s"' % start] if start else [])
+    for kv in first + campaign_sets(cfg, s["job"]) + s.get("set", []):
         cmd += ["--set", kv]
     return cmd
 

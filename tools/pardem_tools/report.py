@@ -160,6 +160,37 @@ def late_rise(recs):
     return d
 
 
+CONTROL_KEYS = ("v0", "p0", "C0", "s_dev_peak", "s_dev_peak90_strain", "f_dev_peak", "f_dev_peak_strain",
+                "stress_axial_cross_after_reversal", "fabric_axial_norm_cross_after_reversal", "sliding_mean_cycle",
+                "phi_wst_window_tau0.5", "phi_sst_window_tau0.5", "s_dev_roughness")
+
+
+def control_table(cfg, recs):
+    """Each protocol control against its main series: the paired difference (control - main, by
+    seed) with its 95 % interval, next to the main series' standard error; "effect" when the
+    interval excludes 0, "none detected" when it contains 0 (at this ensemble size)."""
+    lines = ["| control | what | quantity | control - main, paired [95 % CI] (n) | main series: mean, standard error | effect |",
+             "|---|---|---|---|---|---|"]
+    for s in cfg["series"]:
+        main = s.get("control_of")
+        if not main or not recs.get(s["name"]) or not recs.get(main):
+            continue
+        for k in CONTROL_KEYS:
+            d = stats.paired(scalar(recs[s["name"]], k), scalar(recs[main], k))
+            m = stats.describe(scalar(recs[main], k).values())
+            if d["n"] == 0:
+                continue
+            if d["n"] < 2:
+                effect = "undecided (n = 1)"
+            elif d["ci"][0] > 0 or d["ci"][1] < 0:
+                effect = "effect (%.1f standard errors)" % (d["mean"] / m["sem"]) if m["sem"] > 0 else "effect"
+            else:
+                effect = "none detected"
+            lines.append("| %s | %s | %s | %s | %s, %s | %s |" % (s["name"], s.get("what", ""), k, interval_text(d),
+                                                              _fmt(m["mean"]), _fmt(m["sem"]), effect))
+    return "\n".join(lines) if len(lines) > 2 else ""
+
+
 def claim_table(recs):
     lines = ["| claim | the paper | ensemble mean [95 % CI] | verdict |", "|---|---|---|---|"]
     for c, p, v, verdict in claims(recs):
@@ -221,9 +252,12 @@ def write_report(cfg, figures, reproduction):
     os.makedirs(RECORDS, exist_ok=True)
     recs = {s["name"]: load_records(RECORDS, s["name"]) for s in cfg["series"]}
     counts = ", ".join("%s: %d" % (k, len(v)) for k, v in recs.items())
+    controls = control_table(cfg, recs)
     block = "\n".join([BEGIN, "", "Realizations per series: %s (campaign: %d seeds each). Verdicts need n >= %d in every "
                        "series used; intervals are 95 %% bootstrap intervals of the mean, differences between mu "
-                       "paired by seed." % (counts, len(cfg["seeds"]), MIN_N), "", claim_table(recs), "", END])
+                       "paired by seed." % (counts, len(cfg["seeds"]), MIN_N), "", claim_table(recs), ""]
+                      + (["Protocol controls (each against its main series, paired by seed):", "", controls, ""]
+                         if controls else []) + [END])
     if os.path.exists(reproduction):
         text = open(reproduction).read()
         if BEGIN in text and END in text:
