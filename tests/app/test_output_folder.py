@@ -37,64 +37,7 @@ def check(cond, what):
         failures.append(what)
 
 
-JOB = """
-[job]
-name = "folder"
-[particles]
-count = 300
-radius_mean = 1.0
-polydispersity = 1.5
-density = 2000.0
-seed = 5
-[contact]
-kn = 1e5
-kt = 2e4
-gamma_n = 100
-gamma_t = 20
-mu = 0.1
-[damping]
-translational = 100
-rotational = 20
-[time]
-dt_over_tc = 0.02
-[neighbors]
-skin = 0.2
-[output]
-every = 100
-progress_seconds = 0
-polar_tau = [0.0, 0.5, 1.0]
-[checkpoint]
-every_steps = 1500
-keep = 2
-[[phase]]
-name = "gas"
-kind = "gas"
-volume_fraction = 0.3
-velocity = 0.1
-duration = 10.0
-[[phase]]
-name = "compress"
-kind = "isotropic"
-volume_fraction = 0.64
-duration = 40.0
-[[phase]]
-name = "relax"
-kind = "relax"
-duration = 20.0
-[[phase]]
-name = "load"
-kind = "deform"
-volume_fraction_max = 0.72
-period = 40.0
-tau_end = 0.5
-[[phase]]
-name = "unload"
-kind = "deform"
-volume_fraction_max = 0.72
-period = 40.0
-tau_begin = 0.5
-tau_end = 1.0
-"""
+JOB = open(os.path.join(source, "tests", "jobs", "short-cycle.toml")).read()
 job = os.path.join(work, "folder.toml")
 open(job, "w").write(JOB)
 
