@@ -5,37 +5,28 @@
 namespace pardem {
 
 namespace {
-__extension__ typedef __int128 int128_t;
 __extension__ typedef unsigned __int128 uint128_t;
 }  // namespace
 
-void ExactAccumulator::add(double x) {
-  if (x == 0.0) return;
-  if (!std::isfinite(x)) {
+// Values outside add()'s fast range. Bits below 2^kMinExp are dropped, truncating the magnitude
+// toward zero (the same for either sign, so the sum stays order-independent).
+void ExactAccumulator::add_rare(std::uint64_t bits, std::uint64_t mantissa, int p, bool negative) {
+  const int biased = static_cast<int>((bits >> 52) & 0x7ff);
+  if (biased == 0x7ff) {  // inf or NaN
     flags_ |= 1;
     return;
   }
-  int e = 0;
-  const double m = std::frexp(x, &e);                              // x = m 2^e, |m| in [0.5,1)
-  std::int64_t mi = static_cast<std::int64_t>(std::ldexp(m, 53));  // exact, |mi| < 2^53
-  int p = e - 53 - kMinExp;                                        // weight of mi's last bit
-  if (p < 0) {
-    if (p <= -63) return;           // below the resolution
-    mi /= (std::int64_t(1) << -p);  // truncate toward zero
-    p = 0;
-    if (mi == 0) return;
-  }
-  const int li = p >> 5;
-  if (li + 2 >= kLimbs) {
+  if (biased == 0) return;  // zero or subnormal: far below 2^kMinExp
+  if (p >= 0) {             // above 2^(32 kLimbs - 64 + kMinExp): out of range
     flags_ |= 2;
     return;
   }
-  int128_t v = static_cast<int128_t>(mi) * (static_cast<int128_t>(1) << (p & 31));
-  limb_[li] += static_cast<std::int64_t>(v & 0xffffffff);
-  v >>= 32;  // arithmetic shift: floor division, keeps the split exact for negative values
-  limb_[li + 1] += static_cast<std::int64_t>(v & 0xffffffff);
-  v >>= 32;
-  limb_[li + 2] += static_cast<std::int64_t>(v);
+  if (p <= -63) return;                     // mantissa < 2^53: nothing is left
+  const std::uint64_t m = mantissa >> -p;  // < 2^52: two limbs
+  if (m == 0) return;
+  const auto l0 = static_cast<std::int64_t>(m & 0xffffffff), l1 = static_cast<std::int64_t>(m >> 32);
+  limb_[0] += negative ? -l0 : l0;
+  limb_[1] += negative ? -l1 : l1;
   if (++adds_ >= (std::int64_t(1) << 29)) normalize();
 }
 

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <limits>
 #include <cmath>
 #include <cstring>
 #include <numeric>
@@ -62,6 +64,89 @@ TEST(ExactSum, CancellationAndRounding) {
   m2.add(-1.0);
   m1.merge(m2);
   EXPECT_EQ(m1.value(), 2.0);
+}
+
+// The accumulator's first add() (frexp/ldexp, one 128-bit product), kept as the reference that
+// the bit-level add() must match limb for limb after normalisation.
+struct ReferenceAccumulator {
+  std::array<std::int64_t, ExactAccumulator::kLimbs> limb{};
+  bool flag = false;
+  void add(double x) {
+    if (x == 0.0) return;
+    if (!std::isfinite(x)) {
+      flag = true;
+      return;
+    }
+    int e = 0;
+    const double m = std::frexp(x, &e);
+    std::int64_t mi = static_cast<std::int64_t>(std::ldexp(m, 53));
+    int p = e - 53 - ExactAccumulator::kMinExp;
+    if (p < 0) {
+      if (p <= -63) return;
+      mi /= (std::int64_t(1) << -p);
+      p = 0;
+      if (mi == 0) return;
+    }
+    const int li = p >> 5;
+    if (li + 2 >= ExactAccumulator::kLimbs) {
+      flag = true;
+      return;
+    }
+    __extension__ __int128 v = static_cast<__int128>(mi) * (static_cast<__int128>(1) << (p & 31));
+    limb[li] += static_cast<std::int64_t>(v & 0xffffffff);
+    v >>= 32;
+    limb[li + 1] += static_cast<std::int64_t>(v & 0xffffffff);
+    v >>= 32;
+    limb[li + 2] += static_cast<std::int64_t>(v);
+  }
+  void normalize() {
+    for (int k = 0; k + 1 < ExactAccumulator::kLimbs; ++k) {
+      const std::int64_t carry = limb[k] >> 32;
+      limb[k] -= carry * (std::int64_t(1) << 32);
+      limb[k + 1] += carry;
+    }
+  }
+};
+
+TEST(ExactSum, BitLevelAddMatchesTheFrexpReference) {
+  // Every exponent range the accumulator meets: ordinary, tiny (truncated below 2^-400, also
+  // partly), subnormal, out of range (overflow flag), both signs, exact zeros, one at a time
+  // and in long mixed sums.
+  Random rng(11);
+  std::vector<double> x;
+  for (int k = 0; k < 200000; ++k) {
+    const double mag = std::ldexp(1.0 + rng.uniform(), static_cast<int>(std::floor(900 * rng.uniform())) - 470);
+    x.push_back(rng.uniform() < 0.5 ? -mag : mag);
+  }
+  for (int e = -470; e <= -330; ++e) x.push_back(-std::ldexp(1.0 + rng.uniform(), e));  // around 2^-400
+  for (double v : {0.0, -0.0, 5e-324, -5e-324, 2.2250738585072014e-308, -1.0e-310, 1.0, -1.0, 0.1,
+                   std::ldexp(1.0, -400), -std::ldexp(1.0, -401), std::ldexp(1.0, -453), 1e300, -1e200,
+                   std::ldexp(1.0, 431), -std::ldexp(1.0, 432)})
+    x.push_back(v);
+  for (size_t i = 0; i < x.size(); ++i) {
+    ExactAccumulator one;
+    ReferenceAccumulator ref_one;
+    one.add(x[i]);
+    ref_one.add(x[i]);
+    one.normalize();
+    ref_one.normalize();
+    ASSERT_EQ(one.overflow(), ref_one.flag) << "x = " << x[i];
+    ASSERT_TRUE(one.limbs() == ref_one.limb) << "x = " << x[i];
+  }
+  ExactAccumulator sum;
+  ReferenceAccumulator ref;
+  for (double v : x)
+    if (std::fabs(v) < 1e100) {
+      sum.add(v);
+      ref.add(v);
+    }
+  sum.normalize();
+  ref.normalize();
+  EXPECT_TRUE(sum.limbs() == ref.limb);
+  EXPECT_FALSE(sum.overflow());
+  ExactAccumulator special;
+  special.add(std::numeric_limits<double>::infinity());
+  EXPECT_TRUE(special.overflow());
 }
 
 TEST(FixedPoint, WrapMinimumImageAndSlabs) {

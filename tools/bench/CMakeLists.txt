@@ -18,3 +18,9 @@ set_target_properties(law_speed PROPERTIES EXCLUDE_FROM_ALL ON)
 add_executable(relax_residual relax_residual.cpp)
 target_link_libraries(relax_residual PRIVATE pardem)
 set_target_properties(relax_residual PROPERTIES EXCLUDE_FROM_ALL ON)
+
+# ns per exact-sum add on the minimiser's dot products:
+# cmake --build build --target exact_sum_speed && build/bin/exact_sum_speed [OUT.txt]
+add_executable(exact_sum_speed exact_sum_speed.cpp)
+target_link_libraries(exact_sum_speed PRIVATE pardem)
+set_target_properties(exact_sum_speed PROPERTIES EXCLUDE_FROM_ALL ON)
