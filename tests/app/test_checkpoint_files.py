@@ -21,16 +21,12 @@ import xml.etree.ElementTree as ET
 import h5py
 import numpy as np
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from checks import check, finish  # noqa: E402
+
 binary, work = sys.argv[1:3]
 shutil.rmtree(work, ignore_errors=True)
 os.makedirs(work)
-failures = []
-
-
-def check(cond, what):
-    print(("ok   " if cond else "FAIL ") + what)
-    if not cond:
-        failures.append(what)
 
 
 JOB = """
@@ -274,5 +270,4 @@ with h5py.File(os.path.join(snap, "snapshots", files[-1])) as f:
     check(np.all(x >= 0) and np.all(x < f.attrs["box"]) and np.array_equal(f["id"][:], np.arange(400)),
           "snapshot positions inside the box, rows sorted by id")
 
-print("%d failure(s)" % len(failures))
-sys.exit(1 if failures else 0)
+finish()

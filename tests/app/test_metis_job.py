@@ -11,17 +11,13 @@ import shutil
 import subprocess
 import sys
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from checks import check, finish  # noqa: E402
+
 binary, source, work = sys.argv[1:4]
 compare = os.path.join(source, "tools", "compare-outputs")
 shutil.rmtree(work, ignore_errors=True)
 os.makedirs(work)
-failures = []
-
-
-def check(cond, what):
-    print(("ok   " if cond else "FAIL ") + what, flush=True)
-    if not cond:
-        failures.append(what)
 
 
 JOB = """[job]
@@ -115,4 +111,4 @@ msg = [x for x in r.text.splitlines() if "error:" in x]
 check(r.returncode == 2 and msg and ("%s:%d:" % (job, line)) in msg[0] and
       "decomposition.kind: must be 'grid' or 'metis', got 'parmetis'" in msg[0],
       "kind = 'parmetis': exit 2 at %s:%d (%s)" % (job, line, msg[0] if msg else r.text[-500:]))
-sys.exit(1 if failures else 0)
+finish()

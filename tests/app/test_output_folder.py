@@ -24,17 +24,13 @@ import time
 import h5py
 import numpy as np
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from checks import check, finish  # noqa: E402
+
 binary, source, work = sys.argv[1:4]
 compare = os.path.join(source, "tools", "compare-outputs")
 shutil.rmtree(work, ignore_errors=True)
 os.makedirs(work)
-failures = []
-
-
-def check(cond, what):
-    print(("ok   " if cond else "FAIL ") + what, flush=True)
-    if not cond:
-        failures.append(what)
 
 
 JOB = open(os.path.join(source, "tests", "jobs", "short-cycle.toml")).read()
@@ -242,5 +238,4 @@ if m.returncode == 0:
     check(subprocess.run([compare, ref, moved, "--quiet", "--ignore", "checkpoint-step*"]).returncode == 0,
           "time series: the continued run is bitwise the uninterrupted one (nothing lost)")
 
-print("%d failure(s)" % len(failures))
-sys.exit(1 if failures else 0)
+finish()

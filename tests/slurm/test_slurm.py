@@ -24,22 +24,13 @@ import time
 
 import h5py
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from checks import check, finish  # noqa: E402
+
 binary, source, work = sys.argv[1:4]
 tools = os.path.join(source, "tools")
 shutil.rmtree(work, ignore_errors=True)
 os.makedirs(work)
-failures = []
-
-
-def check(cond, what):
-    print(("ok   " if cond else "FAIL ") + what, flush=True)
-    if not cond:
-        failures.append(what)
-
-
-def finish():
-    print("%d failure(s)" % len(failures))
-    sys.exit(1 if failures else 0)
 
 
 # The local Slurm: started here (idempotent), so a clean machine needs nothing else.
