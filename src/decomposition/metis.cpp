@@ -149,15 +149,19 @@ std::string MetisDecomposition::describe() const {
                 cells_[2], *lo, *hi);
 }
 
-// Weights per cell: each particle 1 plus its measured work (pair-list entries), summed over all
-// ranks; a new partition on rank 0, renamed onto the present owners, broadcast.
+// Weights per cell: the measured work of its particles (their pair-list entries), summed over all
+// ranks, plus 1 per cell; a new partition on rank 0, renamed onto the present owners, broadcast.
+// The weight is the quantity the imbalance is measured in (Engine::work): with 1 per particle on
+// top, a rank of dilute gas (many particles, few pairs) and one of a dense cluster were "balanced"
+// with unequal pair lists, the threshold was never met again and every rebuild rebalanced
+// (tools/bench/jobs/ball-gas.toml: 440 rebalances in 747 rebuilds, against 5).
 std::unique_ptr<Decomposition> MetisDecomposition::rebalanced(const Comm& comm, const FixedPos* pos,
                                                               const std::int64_t* work, Index n) const {
   const size_t ncells = table_.size();
   std::vector<std::int64_t> acc(2 * ncells, 0);  // weight per cell, then particles per cell
   for (Index i = 0; i < n; ++i) {
     const size_t c = static_cast<size_t>(cell_of(pos[i]));
-    acc[c] += 1 + work[i];
+    acc[c] += work[i];
     acc[ncells + c] += 1;
   }
   comm.sum_inplace(acc);
@@ -165,7 +169,7 @@ std::unique_ptr<Decomposition> MetisDecomposition::rebalanced(const Comm& comm, 
   if (comm.root()) {
     std::vector<std::int64_t> weight(acc.begin(), acc.begin() + static_cast<std::ptrdiff_t>(ncells));
     const std::vector<std::int64_t> particles(acc.begin() + static_cast<std::ptrdiff_t>(ncells), acc.end());
-    for (auto& w : weight) w += 1;  // an empty cell still costs its loop
+    for (auto& w : weight) w += 1;  // an empty (or pair-free) cell still costs its loop
     table = metis::renumber(metis::partition(cells_, weight, size_, seed_), table_, particles, size_);
   }
   return std::make_unique<MetisDecomposition>(rank_, size_, cells_, broadcast_table(comm, std::move(table), ncells),

@@ -158,11 +158,53 @@ TEST(Metis, RebalancingFollowsTheMeasuredWork) {
   const std::vector<std::int64_t> work(mine.size(), 6);
   const auto next = dec->rebalanced(comm, mine.data(), work.data(), static_cast<Index>(mine.size()));
   ASSERT_TRUE(next);
-  if (comm.size() > 1) EXPECT_GT(imbalance(*dec), 1.3);
+  if (comm.size() > 1) {
+    EXPECT_GT(imbalance(*dec), 1.3);
+  }
   EXPECT_LT(imbalance(*next), 1.1);
   const auto& m = dynamic_cast<const MetisDecomposition&>(*next);
   EXPECT_TRUE(parts_connected(cells, m.table(), comm.size()));
   // The grid does not rebalance.
   CartesianDecomposition grid(comm.rank(), {comm.size(), 1, 1});
   EXPECT_FALSE(grid.rebalanced(comm, mine.data(), work.data(), static_cast<Index>(mine.size())));
+}
+
+// The imbalance is measured in pair-list entries, so that is what a rebalance balances: particles
+// spread evenly, but those in x < 0.3 (a dense region) have 8 entries each and the others none (a
+// dilute gas). With 1 per particle added to the weight, the rank of the dilute side got too few
+// entries and the others too many (1.20 times the mean on 3 ranks); weighted by the entries alone,
+// every rank is within 10 % of the mean.
+TEST(Metis, RebalancingBalancesPairWorkNotParticles) {
+  Comm comm(MPI_COMM_WORLD);
+  const std::array<int, 3> cells{10, 10, 10};
+  std::unique_ptr<Decomposition> dec = MetisDecomposition::uniform(comm, cells, 1);
+  Random rng(5);
+  std::vector<FixedPos> all;
+  std::vector<std::int64_t> entries;
+  for (int k = 0; k < 40000; ++k) {
+    const Vec3 s(rng.uniform(), rng.uniform(), rng.uniform());
+    all.push_back(fixed(s));
+    entries.push_back(s[0] < 0.3 ? 8 : 0);
+  }
+  std::vector<FixedPos> mine;
+  std::vector<std::int64_t> work;
+  for (size_t k = 0; k < all.size(); ++k) {
+    if (dec->owner(all[k]) != comm.rank()) continue;
+    mine.push_back(all[k]);
+    work.push_back(entries[k]);
+  }
+  const auto next = dec->rebalanced(comm, mine.data(), work.data(), static_cast<Index>(mine.size()));
+  ASSERT_TRUE(next);
+  std::vector<double> pairs(static_cast<size_t>(comm.size()), 0.0), particles(pairs.size(), 0.0);
+  for (size_t k = 0; k < all.size(); ++k) {
+    pairs[static_cast<size_t>(next->owner(all[k]))] += static_cast<double>(entries[k]);
+    particles[static_cast<size_t>(next->owner(all[k]))] += 1;
+  }
+  const double mean = std::accumulate(pairs.begin(), pairs.end(), 0.0) / comm.size();
+  EXPECT_LT(*std::max_element(pairs.begin(), pairs.end()) / mean, 1.1);
+  // (and so the particles are not balanced: the rank with the dilute side has the most)
+  if (comm.size() > 1) {
+    const double pmean = std::accumulate(particles.begin(), particles.end(), 0.0) / comm.size();
+    EXPECT_GT(*std::max_element(particles.begin(), particles.end()) / pmean, 1.2);
+  }
 }
