@@ -17,7 +17,7 @@ a ghost adds (pairs across ranks are computed on both sides, ~half a particle's 
 With --kinds grid,metis every rank count runs once per decomposition kind, and only the halo
 table is written (ghosts per rank and bytes per step, grid against METIS; the model is the grid's).
 
-usage: tools/bench/halo_scaling.py [--packing CSV] [--ranks 1,2,3,4,6,8] [--steps 300] [--kinds grid]
+usage: tools/bench/halo_scaling.py [--packing CSV|CHECKPOINT.h5] [--ranks 1,2,3,4,6,8] [--steps 300] [--kinds grid]
 """
 import argparse
 import json
@@ -51,6 +51,18 @@ def packing(path):
     subprocess.run([os.path.join(ROOT, "tools/bench/peers.py"), "--steps", "100", "--repeats", "1", "--ranks", "1",
                     "--codes", "pardem"], check=True, env=env())
     return sorted(glob.glob("/tmp/bench-work/peers/prep/n9261-*/out/particles-relax.csv"))[0]
+
+
+def box_of(path):
+    """The box of a particle CSV (its header line) or of a pardem-mpi checkpoint (.h5)."""
+    if path.endswith(".h5"):
+        import h5py
+        with h5py.File(path, "r") as f:
+            for name in ("/", "/state"):
+                if "box" in f[name].attrs:
+                    return [float(x) for x in f[name].attrs["box"]]
+        sys.exit("%s: no box attribute" % path)
+    return [float(x) for x in open(path).readline().split()[2:5]]
 
 
 def job(csv, steps):
@@ -130,7 +142,7 @@ def main():
     args = ap.parse_args()
     BINARY[0] = os.path.abspath(args.binary)
     csv = packing(args.packing)
-    box = [float(x) for x in open(csv).readline().split()[2:5]]
+    box = box_of(csv)
     work = "/tmp/bench-work/halo"
     os.makedirs(work, exist_ok=True)
     open(os.path.join(work, "job.toml"), "w").write(job(csv, args.steps))
