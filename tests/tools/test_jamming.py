@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """tools/pardem-jamming: rattler removal on a network with a known answer (iterative: one particle
 is a rattler only after another one is removed), the power-law fit on synthetic data, and the
-protocol end to end on a tiny real packing (N = 100: sweep, bisection, points above phi_J).
+protocol end to end on a tiny real packing (N = 100: sweep, bisection, points above phi_J), and the
+decompression protocol on the same N from the paper job's preparation.
 
 usage: test_jamming.py SOURCE_DIR SCRATCH_DIR PARDEM_MPI"""
 import json
@@ -73,6 +74,37 @@ if r.returncode == 0:
     rep = subprocess.run([os.path.join(src, "tools", "pardem-jamming"), "report", out, "-o",
                           os.path.join(scratch, "report.md")], stdout=subprocess.PIPE, text=True)
     check(rep.returncode == 0 and "phi_J = " in rep.stdout, "report over the seed")
+
+# The decompression protocol on N = 100: the paper job's preparation (v = 0.66), decompressed in
+# coarse steps until it unjams, bisection to 4e-3 from the jammed end; then the report over both.
+down = os.path.join(scratch, "decompress-3")
+shutil.rmtree(down, ignore_errors=True)
+cmd = [os.path.join(src, "tools", "pardem-jamming"), "decompress", "--seed", "3", "--count", "100", "--out", down,
+       "--phi", "0.65", "0.64", "0.63", "0.62", "0.60", "0.58", "0.55", "0.50", "--resolution", "4e-3",
+       "--fit-range", "0.05", "--nice", "0", "--binary", binary]
+r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+print(r.stdout)
+check(r.returncode == 0, "tools/pardem-jamming decompress exits 0")
+if r.returncode == 0:
+    with open(os.path.join(down, "jamming.json")) as f:
+        rec = json.load(f)
+    lo, hi = rec["unjammed_below"], rec["jammed_above"]
+    check(rec["protocol"] == "decompression" and 0 < hi - lo <= 4e-3 and lo < rec["phi_J"] < hi,
+          "decompression bracket [%.5f, %.5f] around phi_J" % (lo, hi))
+    steps = rec["steps"]
+    check(abs(steps[0]["volume_fraction"] - 0.65) < 1e-9 and steps[0]["jammed"], "the v = 0.66 packing is still jammed at 0.65")
+    check(all((s["per_particle"] > 1e-16) == s["jammed"] for s in steps), "jammed <=> E/N > 1e-16 kn r^2 (decompression)")
+    above = sorted(rec["above"], key=lambda s: s["volume_fraction"])
+    check(all(s["dphi"] > 0 for s in above) and len(above) >= 2, "every jammed point lies above phi_J")
+    check(all(a["pressure"] < b["pressure"] for a, b in zip(above, above[1:])), "p falls as the packing is decompressed")
+    e = rec["phi_J_linear_p"]
+    if e is not None:
+        check(abs(e["phi_J"] - rec["phi_J"]) < 0.03 and e["slope"] > 0,
+              "the zero of the linear p(phi) fit %.4f is near the bracket's %.4f" % (e["phi_J"], rec["phi_J"]))
+    rep = subprocess.run([os.path.join(src, "tools", "pardem-jamming"), "report", out, down], stdout=subprocess.PIPE,
+                         text=True)
+    check(rep.returncode == 0 and "compression protocol" in rep.stdout and "decompression protocol" in rep.stdout,
+          "the report keeps the two protocols apart")
 
 print("%d failure(s)" % len(failures))
 sys.exit(1 if failures else 0)

@@ -16,6 +16,18 @@ phi resolution of the bisection; above jamming E/N ~ kn <r>^2 (phi - phi_J)^2 st
 it the energy relaxes to zero: the bisection's minimisations stop as `unjammed` once E/N is below
 a tenth of the threshold, the minimiser's energy_floor).
 
+Decompression (`decompress`, cheaper at N = 9261): the jammed packing of the paper job's
+frictionless preparation (jobs/prepared/prepare.toml with the seed: dynamic compression to
+v = 0.66 and minimisation to max|F|/<f_n> < 1e-10, the same packing the mu0 ensemble series
+starts its cycle from) is decompressed in affine steps, each minimised from the previous jammed
+state to max|F|/<f_n> < `--bisect-tolerance`, until a step unjams; bisection from the jammed end
+of that bracket down to `--resolution`. phi_J is the bracket's centre; the jammed points give
+p(phi) and C*(phi) over phi - phi_J = 1e-3 ... 2e-2 and a second estimate of phi_J, the zero of
+a straight-line fit of p(phi) over the points within `--fit-range` of the last jammed one. Each
+minimisation starts from a nearby minimum, so this needs far fewer force evaluations than the
+compression from below; it is a different path, and phi_J depends on the path (Chaudhuri,
+Berthier & Sastry 2010), so the two protocols are reported apart.
+
 C* is the coordination of the non-rattlers: particles with fewer than 4 contacts (d + 1 in three
 dimensions, the least a frictionless particle needs to be stable) are removed with their
 contacts, repeatedly, until none is left; C* = 2 contacts / particles of what remains.
@@ -184,6 +196,79 @@ class Protocol:
             json.dump(rec, f, indent=1)
         return rec
 
+DECOMPRESS_PHI = [0.655, 0.65, 0.6475, 0.645, 0.6435, 0.642, 0.6405, 0.639, 0.6375, 0.636, 0.6345, 0.633, 0.63]
+
+
+class Decompression(Protocol):
+    """The decompression protocol of the module docstring, for one seed."""
+
+    def prepare(self):
+        out = os.path.join(self.out, "prepare")
+        ck = os.path.join(out, "checkpoint-minimize.h5")
+        if self.a.start_from:
+            return os.path.abspath(self.a.start_from)
+        if not os.path.exists(ck):
+            self.run(os.path.join(ROOT, "jobs/prepared/prepare.toml"), out,
+                     ["particles.seed=%d" % self.a.seed, "particles.count=%d" % self.a.count])
+        return ck
+
+    def main(self):
+        a = self.a
+        print("seed %d (decompression): %s" % (a.seed, self.out), flush=True)
+        t0 = time.time()
+        start = self.prepare()
+        hi = lo = None
+        for phi in a.phi:
+            s = self.step(start, phi, a.bisect_tolerance, "down", E_JAMMED / 10)
+            if not s["jammed"]:
+                lo = s
+                break
+            hi, start = s, s["checkpoint"]
+        if hi is None or lo is None:
+            sys.exit("decompression: no bracket (the first step unjammed, or every step of --phi jammed)")
+        while hi["volume_fraction"] - lo["volume_fraction"] > a.resolution:
+            mid = round(0.5 * (hi["volume_fraction"] + lo["volume_fraction"]), 10)
+            s = self.step(hi["checkpoint"], mid, a.bisect_tolerance, "bisect", E_JAMMED / 10)
+            if s["jammed"]:
+                hi = s
+            else:
+                lo = s
+        phi_j = 0.5 * (hi["volume_fraction"] + lo["volume_fraction"])
+        half = 0.5 * (hi["volume_fraction"] - lo["volume_fraction"])
+        jammed = sorted((s for s in self.log if s["jammed"] and s["stop"] == "converged"),
+                        key=lambda s: s["volume_fraction"])
+        for s in jammed:
+            s["dphi"] = s["volume_fraction"] - phi_j
+        fit = [s for s in jammed if s["volume_fraction"] <= hi["volume_fraction"] + a.fit_range]
+        extrap = None
+        if len(fit) >= 3:
+            x = np.array([s["volume_fraction"] for s in fit])
+            y = np.array([s["pressure"] for s in fit])
+            A = np.vstack([x, np.ones_like(x)]).T
+            (slope, icpt), res = np.linalg.lstsq(A, y, rcond=None)[:2]
+            s2 = float(np.sum((y - A @ [slope, icpt]) ** 2)) / max(len(x) - 2, 1)
+            cov = s2 * np.linalg.inv(A.T @ A)
+            root = -icpt / slope  # var of the root by the delta method
+            g = np.array([icpt / slope ** 2, -1.0 / slope])
+            extrap = {"phi_J": float(root), "se": float(math.sqrt(g @ cov @ g)), "points": len(fit),
+                      "slope": float(slope)}
+        print("seed %d: phi_J = %.6f +- %.1e (bracket)%s; %.0f s" % (
+            a.seed, phi_j, half, "" if extrap is None else ", linear p(phi) -> %.6f +- %.1e (%d points)" % (
+                extrap["phi_J"], extrap["se"], extrap["points"]), time.time() - t0), flush=True)
+        keep = ("volume_fraction", "pressure", "coordination", "c_star", "rattlers", "energy", "per_particle",
+                "stop", "residual", "evaluations_total", "iterations", "wall_seconds", "jammed", "decided", "contacts",
+                "dphi")
+        rec = {"seed": a.seed, "count": a.count, "polydispersity": 1.5, "solver": a.solver,
+               "protocol": "decompression", "start": start, "phi_J": phi_j, "phi_J_half_bracket": half,
+               "unjammed_below": lo["volume_fraction"], "jammed_above": hi["volume_fraction"],
+               "phi_J_linear_p": extrap, "energy_threshold_per_particle": E_JAMMED,
+               "wall_seconds": time.time() - t0,
+               "steps": [{k: s[k] for k in keep if k in s} for s in self.log],
+               "above": [{k: s[k] for k in keep if k in s} for s in jammed]}
+        with open(os.path.join(self.out, "jamming.json"), "w") as f:
+            json.dump(rec, f, indent=1)
+        return rec
+
 
 def fit_power(x, y):
     """y = A x^b by least squares in log-log: (b, standard error of b, A)."""
@@ -208,25 +293,68 @@ def report(paths, out):
             recs.append(json.load(fh))
     if not recs:
         sys.exit("no jamming.json under " + " ".join(paths))
+    lines, summary = [], {}
+    for protocol in ("compression", "decompression"):
+        sel = [r for r in recs if r.get("protocol", "compression") == protocol]
+        if sel:
+            text, summary[protocol] = protocol_report(sel, protocol)
+            lines += text
+    text = "\n".join(lines) + "\n"
+    if out:
+        with open(out, "w") as f:
+            f.write(text)
+        with open(os.path.splitext(out)[0] + ".json", "w") as f:
+            json.dump({"protocols": summary, "records": recs}, f, indent=1)
+    print(text)
+
+
+def mean_sem(x):
+    x = np.asarray(x, dtype=float)
+    sd = float(x.std(ddof=1)) if len(x) > 1 else float("nan")
+    return float(x.mean()), sd / math.sqrt(len(x)) if len(x) > 1 else float("nan"), sd
+
+
+def protocol_report(recs, protocol):
     phis = np.array([r["phi_J"] for r in recs])
     n = len(phis)
-    lines = ["# phi_J of N = %d, w = 1.5, mu = 0 (tools/pardem-jamming report)" % recs[0]["count"], "",
-             "| seed | phi_J | bracket +- | steps |", "|---|---|---|---|"]
-    for r in recs:
-        lines.append("| %d | %.6f | %.1e | %d |" % (r["seed"], r["phi_J"], r["phi_J_half_bracket"], len(r["steps"])))
-    sem = float(phis.std(ddof=1) / math.sqrt(n)) if n > 1 else float("nan")
+    down = protocol == "decompression"
+    lines = ["# phi_J of N = %d, w = 1.5, mu = 0, %s protocol (tools/pardem-jamming report)" %
+             (recs[0]["count"], protocol), ""]
+    if down:
+        lines += ["| seed | phi_J (bracket centre) | bracket +- | p(phi) linear zero | +- | points | minimisations | "
+                  "evaluations | wall s |", "|---|---|---|---|---|---|---|---|---|"]
+        for r in recs:
+            e = r.get("phi_J_linear_p") or {}
+            lines.append("| %d | %.6f | %.1e | %s | %s | %s | %d | %d | %.0f |" % (
+                r["seed"], r["phi_J"], r["phi_J_half_bracket"],
+                "%.6f" % e["phi_J"] if e else "-", "%.1e" % e["se"] if e else "-", e.get("points", "-"),
+                len(r["steps"]), sum(s["evaluations_total"] for s in r["steps"]), r.get("wall_seconds", float("nan"))))
+    else:
+        lines += ["| seed | phi_J | bracket +- | steps |", "|---|---|---|---|"]
+        for r in recs:
+            lines.append("| %d | %.6f | %.1e | %d |" % (r["seed"], r["phi_J"], r["phi_J_half_bracket"], len(r["steps"])))
+    mean, sem, sd = mean_sem(phis)
+    summary = {"phi_J": phis.tolist(), "mean": mean, "sem": sem, "sd": sd, "seeds": [r["seed"] for r in recs]}
     lines += ["", "phi_J = %.5f +- %.5f (mean +- standard error over %d seeds; standard deviation %.5f)" %
-              (phis.mean(), sem, n, phis.std(ddof=1) if n > 1 else float("nan")), ""]
-    # Fits over every seed's points above jamming (dphi measured from that seed's phi_J).
-    # A compressed state that minimised to zero energy (it found an unjammed minimum: near phi_J
-    # jammed and unjammed minima coexist, the path decides) is listed but left out of the means.
+              (mean, sem, n, sd)]
+    lin = [r["phi_J_linear_p"]["phi_J"] for r in recs if r.get("phi_J_linear_p")]
+    if lin:
+        m2, se2, sd2 = mean_sem(lin)
+        summary["linear_p"] = {"phi_J": lin, "mean": m2, "sem": se2, "sd": sd2}
+        lines.append("zero of the linear p(phi) fits: %.5f +- %.5f (mean +- standard error over %d seeds; "
+                     "standard deviation %.5f)" % (m2, se2, len(lin), sd2))
+    lines.append("")
+
+    # Fits over every seed's jammed points (dphi measured from that seed's phi_J). A compressed
+    # state that minimised to zero energy (it found an unjammed minimum: near phi_J jammed and
+    # unjammed minima coexist, the path decides) is listed but left out of the means.
     def jammed(s):
         return s["stop"] == "converged" and s["jammed"] and s["c_star"] > 6
 
     d, p, cs = [], [], []
     for r in recs:
         for s in r["above"]:
-            if jammed(s):
+            if jammed(s) and s["dphi"] > 0:
                 d.append(s["dphi"])
                 p.append(s["pressure"])
                 cs.append(s["c_star"] - 6.0)
@@ -234,28 +362,24 @@ def report(paths, out):
     if len(d) >= 3:
         fits["alpha"] = fit_power(d, p)
         fits["beta"] = fit_power(d, cs)
-        lines += ["| phi - phi_J | jammed / seeds | p (mean) | C (mean) | C* (mean) | rattlers (mean) |",
-                  "|---|---|---|---|---|---|"]
-        for k in sorted(set(s["dphi"] for r in recs for s in r["above"])):
-            every = [s for r in recs for s in r["above"] if s["dphi"] == k]
+        key = "volume_fraction" if down else "dphi"
+        lines += ["| %s | jammed / seeds | phi - phi_J (mean) | p (mean) | C (mean) | C* (mean) | rattlers (mean) |" %
+                  ("phi" if down else "phi - phi_J"), "|---|---|---|---|---|---|---|"]
+        for k in sorted(set(round(s[key], 7) for r in recs for s in r["above"])):
+            every = [s for r in recs for s in r["above"] if round(s[key], 7) == k]
             sel = [s for s in every if jammed(s)] or [{"pressure": np.nan, "coordination": np.nan, "c_star": np.nan,
-                                                       "rattlers": np.nan}]
-            lines.append("| %.0e | %d / %d | %.5g | %.4f | %.4f | %.0f |" % (
-                k, sum(jammed(s) for s in every), len(every), np.mean([s["pressure"] for s in sel]),
+                                                       "rattlers": np.nan, "dphi": np.nan}]
+            lines.append("| %s | %d / %d | %.2e | %.5g | %.4f | %.4f | %.0f |" % (
+                ("%.5f" % k) if down else ("%.0e" % k), sum(jammed(s) for s in every), len(every),
+                np.mean([s["dphi"] for s in sel]), np.mean([s["pressure"] for s in sel]),
                 np.mean([s["coordination"] for s in sel]), np.mean([s["c_star"] for s in sel]),
                 np.mean([s["rattlers"] for s in sel])))
         lines += ["", "p ~ (phi - phi_J)^alpha: alpha = %.3f +- %.3f (least squares in log-log, %d points)" %
                   (fits["alpha"][0], fits["alpha"][1], len(d)),
                   "C* - 6 ~ (phi - phi_J)^beta: beta = %.3f +- %.3f, prefactor %.2f" %
-                  (fits["beta"][0], fits["beta"][1], fits["beta"][2])]
-    text = "\n".join(lines) + "\n"
-    if out:
-        with open(out, "w") as f:
-            f.write(text)
-        with open(os.path.splitext(out)[0] + ".json", "w") as f:
-            json.dump({"phi_J": phis.tolist(), "mean": float(phis.mean()), "sem": sem, "fits": fits,
-                       "records": recs}, f, indent=1)
-    print(text)
+                  (fits["beta"][0], fits["beta"][1], fits["beta"][2]), ""]
+    summary["fits"] = fits
+    return lines, summary
 
 
 def main(argv=None):
@@ -279,6 +403,23 @@ def main(argv=None):
     r.add_argument("--ranks", type=int, default=1)
     r.add_argument("--nice", type=int, default=10)
     r.add_argument("--binary", default=os.path.join(ROOT, "build/bin/pardem-mpi"))
+    d = sub.add_parser("decompress", help="the decompression protocol for one seed (from the paper job's preparation)")
+    d.add_argument("--seed", type=int, default=2013)
+    d.add_argument("--count", type=int, default=9261)
+    d.add_argument("--out", default=None, help="output directory (default run/jamming/decompress-seed-SEED)")
+    d.add_argument("--start-from", default=None,
+                   help="a minimised jammed checkpoint to start from (default: run jobs/prepared/prepare.toml)")
+    d.add_argument("--phi", type=float, nargs="+", default=DECOMPRESS_PHI, help="the decompression steps")
+    d.add_argument("--resolution", type=float, default=2e-4, help="bracket width at which bisection stops")
+    d.add_argument("--fit-range", type=float, default=0.0065,
+                   help="p(phi) is fitted over the jammed points up to this above the last jammed one")
+    d.add_argument("--solver", default="lmvm")
+    d.add_argument("--max-iterations", type=int, default=50000, help="per minimisation run")
+    d.add_argument("--continuations", type=int, default=3, help="runs after one that reached its cap")
+    d.add_argument("--bisect-tolerance", type=float, default=1e-6)
+    d.add_argument("--ranks", type=int, default=1)
+    d.add_argument("--nice", type=int, default=10)
+    d.add_argument("--binary", default=os.path.join(ROOT, "build/bin/pardem-mpi"))
     q = sub.add_parser("report", help="phi_J over seeds and the fits")
     q.add_argument("dirs", nargs="+")
     q.add_argument("-o", "--output", default=None)
@@ -287,6 +428,10 @@ def main(argv=None):
         if a.out is None:
             a.out = os.path.join(ROOT, "run/jamming/seed-%d" % a.seed)
         Protocol(a).main()
+    elif a.cmd == "decompress":
+        if a.out is None:
+            a.out = os.path.join(ROOT, "run/jamming/decompress-seed-%d" % a.seed)
+        Decompression(a).main()
     else:
         report(a.dirs, a.output)
     return 0
