@@ -121,6 +121,9 @@ def env():
     if os.getuid() == 0:
         e.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     e.setdefault("OMPI_MCA_rmaps_base_oversubscribe", "1")
+    # Unbound ranks (tools/mpi-env.sh): each mpirun would bind its ranks from core 0 on, so
+    # concurrent 1-rank runs (a campaign beside a jamming run) would share one core.
+    e.setdefault("OMPI_MCA_hwloc_base_binding_policy", "none")
     return e
 
 
