@@ -47,6 +47,13 @@ from .campaign import env  # the environment mpirun needs here (root, oversubscr
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.realpath(__file__))))
 E_JAMMED = 1e-16  # E/N / (kn <r>^2) above this: jammed
 DPHI_ABOVE = [1e-4, 1e-3, 1e-2, 1e-1]
+# What jamming.json keeps of each minimised state.
+RECORD_KEYS = ("volume_fraction", "pressure", "coordination", "c_star", "rattlers", "energy", "per_particle", "stop",
+               "residual", "evaluations_total", "iterations", "wall_seconds", "jammed", "decided", "contacts", "dphi")
+
+
+def recorded(state):
+    return {k: state[k] for k in RECORD_KEYS if k in state}
 
 
 def rattler_free(pairs, n):
@@ -143,13 +150,30 @@ class Protocol:
         self.log.append(s)
         return s
 
+    PREPARE_JOB, PREPARED = "jobs/jamming/prepare.toml", "checkpoint-start.h5"  # the starting state
+
     def prepare(self):
         out = os.path.join(self.out, "prepare")
-        ck = os.path.join(out, "checkpoint-start.h5")
+        ck = os.path.join(out, self.PREPARED)
         if not os.path.exists(ck):
-            self.run(os.path.join(ROOT, "jobs/jamming/prepare.toml"), out,
+            self.run(os.path.join(ROOT, self.PREPARE_JOB), out,
                      ["particles.seed=%d" % self.a.seed, "particles.count=%d" % self.a.count])
         return ck
+
+    def bisect(self, lo, hi, start_from_jammed):
+        """Halve the bracket (lo unjammed, hi jammed) down to --resolution; each step starts from
+        the bracket's unjammed end (compression) or its jammed end (decompression)."""
+        while hi["volume_fraction"] - lo["volume_fraction"] > self.a.resolution:
+            mid = 0.5 * (hi["volume_fraction"] + lo["volume_fraction"])
+            if start_from_jammed:
+                mid = round(mid, 10)
+            start = (hi if start_from_jammed else lo)["checkpoint"]
+            s = self.step(start, mid, self.a.bisect_tolerance, "bisect", E_JAMMED / 10)
+            if s["jammed"]:
+                hi = s
+            else:
+                lo = s
+        return lo, hi
 
     def main(self):
         a = self.a
@@ -164,13 +188,7 @@ class Protocol:
                 hi = s
             else:
                 lo = s
-        while hi["volume_fraction"] - lo["volume_fraction"] > a.resolution:
-            mid = 0.5 * (hi["volume_fraction"] + lo["volume_fraction"])
-            s = self.step(lo["checkpoint"], mid, a.bisect_tolerance, "bisect", E_JAMMED / 10)
-            if s["jammed"]:
-                hi = s
-            else:
-                lo = s
+        lo, hi = self.bisect(lo, hi, start_from_jammed=False)
         phi_j = 0.5 * (hi["volume_fraction"] + lo["volume_fraction"])
         half = 0.5 * (hi["volume_fraction"] - lo["volume_fraction"])
         print("seed %d: phi_J = %.6f +- %.1e" % (a.seed, phi_j, half), flush=True)
@@ -184,14 +202,11 @@ class Protocol:
             s["dphi"] = d
             above.append(s)
             start = s["checkpoint"]
-        keep = ("volume_fraction", "pressure", "coordination", "c_star", "rattlers", "energy", "per_particle",
-                "stop", "residual", "evaluations_total", "iterations", "wall_seconds", "jammed", "decided", "contacts",
-                "dphi")
         rec = {"seed": a.seed, "count": a.count, "polydispersity": 1.5, "solver": a.solver, "phi_J": phi_j,
                "phi_J_half_bracket": half, "unjammed_below": lo["volume_fraction"],
                "jammed_above": hi["volume_fraction"], "energy_threshold_per_particle": E_JAMMED,
-               "steps": [{k: s[k] for k in keep if k in s} for s in self.log],
-               "above": [{k: s[k] for k in keep if k in s} for s in above]}
+               "steps": [recorded(s) for s in self.log],
+               "above": [recorded(s) for s in above]}
         with open(os.path.join(self.out, "jamming.json"), "w") as f:
             json.dump(rec, f, indent=1)
         return rec
@@ -202,15 +217,10 @@ DECOMPRESS_PHI = [0.655, 0.65, 0.6475, 0.645, 0.6435, 0.642, 0.6405, 0.639, 0.63
 class Decompression(Protocol):
     """The decompression protocol of the module docstring, for one seed."""
 
+    PREPARE_JOB, PREPARED = "jobs/prepared/prepare.toml", "checkpoint-minimize.h5"  # the paper job's packing
+
     def prepare(self):
-        out = os.path.join(self.out, "prepare")
-        ck = os.path.join(out, "checkpoint-minimize.h5")
-        if self.a.start_from:
-            return os.path.abspath(self.a.start_from)
-        if not os.path.exists(ck):
-            self.run(os.path.join(ROOT, "jobs/prepared/prepare.toml"), out,
-                     ["particles.seed=%d" % self.a.seed, "particles.count=%d" % self.a.count])
-        return ck
+        return os.path.abspath(self.a.start_from) if self.a.start_from else super().prepare()
 
     def main(self):
         a = self.a
@@ -226,13 +236,7 @@ class Decompression(Protocol):
             hi, start = s, s["checkpoint"]
         if hi is None or lo is None:
             sys.exit("decompression: no bracket (the first step unjammed, or every step of --phi jammed)")
-        while hi["volume_fraction"] - lo["volume_fraction"] > a.resolution:
-            mid = round(0.5 * (hi["volume_fraction"] + lo["volume_fraction"]), 10)
-            s = self.step(hi["checkpoint"], mid, a.bisect_tolerance, "bisect", E_JAMMED / 10)
-            if s["jammed"]:
-                hi = s
-            else:
-                lo = s
+        lo, hi = self.bisect(lo, hi, start_from_jammed=True)
         phi_j = 0.5 * (hi["volume_fraction"] + lo["volume_fraction"])
         half = 0.5 * (hi["volume_fraction"] - lo["volume_fraction"])
         jammed = sorted((s for s in self.log if s["jammed"] and s["stop"] == "converged"),
@@ -245,7 +249,7 @@ class Decompression(Protocol):
             x = np.array([s["volume_fraction"] for s in fit])
             y = np.array([s["pressure"] for s in fit])
             A = np.vstack([x, np.ones_like(x)]).T
-            (slope, icpt), res = np.linalg.lstsq(A, y, rcond=None)[:2]
+            slope, icpt = np.linalg.lstsq(A, y, rcond=None)[0]
             s2 = float(np.sum((y - A @ [slope, icpt]) ** 2)) / max(len(x) - 2, 1)
             cov = s2 * np.linalg.inv(A.T @ A)
             root = -icpt / slope  # var of the root by the delta method
@@ -255,16 +259,13 @@ class Decompression(Protocol):
         print("seed %d: phi_J = %.6f +- %.1e (bracket)%s; %.0f s" % (
             a.seed, phi_j, half, "" if extrap is None else ", linear p(phi) -> %.6f +- %.1e (%d points)" % (
                 extrap["phi_J"], extrap["se"], extrap["points"]), time.time() - t0), flush=True)
-        keep = ("volume_fraction", "pressure", "coordination", "c_star", "rattlers", "energy", "per_particle",
-                "stop", "residual", "evaluations_total", "iterations", "wall_seconds", "jammed", "decided", "contacts",
-                "dphi")
         rec = {"seed": a.seed, "count": a.count, "polydispersity": 1.5, "solver": a.solver,
                "protocol": "decompression", "start": start, "phi_J": phi_j, "phi_J_half_bracket": half,
                "unjammed_below": lo["volume_fraction"], "jammed_above": hi["volume_fraction"],
                "phi_J_linear_p": extrap, "energy_threshold_per_particle": E_JAMMED,
                "wall_seconds": time.time() - t0,
-               "steps": [{k: s[k] for k in keep if k in s} for s in self.log],
-               "above": [{k: s[k] for k in keep if k in s} for s in jammed]}
+               "steps": [recorded(s) for s in self.log],
+               "above": [recorded(s) for s in jammed]}
         with open(os.path.join(self.out, "jamming.json"), "w") as f:
             json.dump(rec, f, indent=1)
         return rec
