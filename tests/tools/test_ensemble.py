@@ -11,7 +11,8 @@ two series, three seeds, on 1 MPI rank, one realization again on 2):
 - a branch series starts from its source series' relaxed packing of the same seed (and refuses
   until that exists);
 - the report replaces the claim table between its markers, with "undecided" verdicts for n = 3,
-  paired differences on the three common seeds, the control's paired table, and writes the figures.
+  paired differences on the three common seeds, the control's paired table, the claim set's table
+  (the branch series standing for mu = 0.1), and writes the figures.
 usage: test_ensemble.py SOURCE_DIR SCRATCH_DIR BINARY"""
 import json
 import os
@@ -130,7 +131,14 @@ assert len(ctl) >= 10 and any("| v0 |" in ln for ln in ctl), ctl   # paired agai
 assert all("(n = 2)" in ln for ln in ctl), ctl
 row = [ln for ln in text.splitlines() if ln.startswith("| S_dev maximum grows with mu")][0]
 assert "(n = 3)" in row and "no realization" in row, row   # 0.1 - 0.01 paired on 3 seeds; no mu = 0 series
-for n in ("ens_fig1_stress.png", "ens_fig2_fabric.png", "ens_fig3_fractions.png"):
+# the claim set: the claim table again with the branch series standing for mu = 0.1, paired with
+# mu0.01 on the branch's two seeds; its figures carry the set's name
+head = "The claim table again, mu = 0.1 from the mu = 0.01 preparation (series: mu 0 = mu0, mu 0.01 = mu0.01, mu 0.1 = mu0.1-from-mu0.01):"
+assert text.count(head) == 1, text
+rows = [ln for ln in text[text.index(head):].splitlines() if ln.startswith("| S_dev maximum grows with mu")]
+assert len(rows) == 1 and "(n = 2)" in rows[0] and "undecided (n < 5)" in rows[0], rows
+for n in ("ens_fig1_stress.png", "ens_fig2_fabric.png", "ens_fig3_fractions.png", "ens_fig4_polar.png",
+          "ens_fig1_stress-branch.png", "ens_fig2_fabric-branch.png", "ens_fig4_polar-branch.png"):
     assert os.path.getsize(os.path.join(work, "figures", n)) > 20000, n
 summary = json.load(open(os.path.join(work, "summary.json")))
 assert sorted(summary["mu0.1"]) == ["11", "12", "13"]

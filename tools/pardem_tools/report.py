@@ -71,9 +71,14 @@ def band_verdict(ds, lo, hi):
     return "undecided (interval straddles the tolerance)"
 
 
-def claims(recs):
-    """Rows (claim, paper, ensemble value, verdict) from the records of the main series."""
-    m1, m01, m0 = recs.get("mu0.1", {}), recs.get("mu0.01", {}), recs.get("mu0", {})
+MAIN = {"0.1": "mu0.1", "0.01": "mu0.01", "0": "mu0"}
+
+
+def claims(recs, names=MAIN):
+    """Rows (claim, paper, ensemble value, verdict) from the records of the series that `names`
+    gives for each mu (the main series by default; a claim set of the campaign substitutes others,
+    e.g. every mu from the common frictionless preparation)."""
+    m1, m01, m0 = (recs.get(names.get(mu, ""), {}) for mu in ("0.1", "0.01", "0"))
     rows = []
 
     def each(key, series=(("0", m0), ("0.01", m01), ("0.1", m1)), pct=False):
@@ -191,9 +196,9 @@ def control_table(cfg, recs):
     return "\n".join(lines) if len(lines) > 2 else ""
 
 
-def claim_table(recs):
+def claim_table(recs, names=MAIN):
     lines = ["| claim | the paper | ensemble mean [95 % CI] | verdict |", "|---|---|---|---|"]
-    for c, p, v, verdict in claims(recs):
+    for c, p, v, verdict in claims(recs, names):
         lines.append("| %s | %s | %s | %s |" % (c, p, v, verdict))
     return "\n".join(lines)
 
@@ -253,11 +258,16 @@ def write_report(cfg, figures, reproduction):
     recs = {s["name"]: load_records(RECORDS, s["name"]) for s in cfg["series"]}
     counts = ", ".join("%s: %d" % (k, len(v)) for k, v in recs.items())
     controls = control_table(cfg, recs)
+    sets = []
+    for cs in cfg.get("claim_set", []):
+        names = dict(MAIN, **cs["series"])
+        sets += ["The claim table again, %s (series: %s):" % (cs["title"], ", ".join(
+            "mu %s = %s" % (mu, names[mu]) for mu in ("0", "0.01", "0.1"))), "", claim_table(recs, names), ""]
     block = "\n".join([BEGIN, "", "Realizations per series: %s (campaign: %d seeds each). Verdicts need n >= %d in every "
                        "series used; intervals are 95 %% bootstrap intervals of the mean, differences between mu "
                        "paired by seed." % (counts, len(cfg["seeds"]), MIN_N), "", claim_table(recs), ""]
                       + (["Protocol controls (each against its main series, paired by seed):", "", controls, ""]
-                         if controls else []) + [END])
+                         if controls else []) + sets + [END])
     if os.path.exists(reproduction):
         text = open(reproduction).read()
         if BEGIN in text and END in text:
@@ -266,7 +276,7 @@ def write_report(cfg, figures, reproduction):
             text += "\n" + block + "\n"
         with open(reproduction, "w") as f:
             f.write(text)
-    written = report_figures.ensemble_figures(recs, figures, PLACES["runs"])
+    written = report_figures.ensemble_figures(recs, figures, PLACES["runs"], cfg.get("claim_set", []))
     summary = {k: {s: r["scalars"] for s, r in v.items()} for k, v in recs.items()}
     with open(os.path.join(RECORDS, "..", "summary.json"), "w") as f:
         json.dump(summary, f, indent=0, sort_keys=True)
