@@ -128,7 +128,7 @@ assert "| claim | the paper |" in text and "undecided (n < 5)" in text and "repr
 assert "mu0.1: 3, mu0.01: 3, mu0.1-from-mu0.01: 2" in text
 ctl = [ln for ln in text.splitlines() if ln.startswith("| mu0.1-from-mu0.01 |")]
 assert len(ctl) >= 10 and any("| v0 |" in ln for ln in ctl), ctl   # paired against mu0.1 on seeds 11, 12
-assert all("(n = 2)" in ln for ln in ctl), ctl
+assert all("(n = 2)" in ln and ln.endswith("| undecided (n < 5) |") for ln in ctl), ctl
 row = [ln for ln in text.splitlines() if ln.startswith("| S_dev maximum grows with mu")][0]
 assert "(n = 3)" in row and "no realization" in row, row   # 0.1 - 0.01 paired on 3 seeds; no mu = 0 series
 # the claim set: the claim table again with the branch series standing for mu = 0.1, paired with

@@ -173,7 +173,10 @@ CONTROL_KEYS = ("v0", "p0", "C0", "s_dev_peak", "s_dev_peak90_strain", "f_dev_pe
 def control_table(cfg, recs):
     """Each protocol control against its main series: the paired difference (control - main, by
     seed) with its 95 % interval, next to the main series' standard error; "effect" when the
-    interval excludes 0, "none detected" when it contains 0 (at this ensemble size)."""
+    interval excludes 0 and the difference is at least one standard error of the main series
+    (smaller: "detected, below the main series' standard error", a systematic shift the ensemble
+    cannot resolve in the measure itself), "none detected" when it contains 0, "undecided" below
+    MIN_N paired realizations."""
     lines = ["| control | what | quantity | control - main, paired [95 % CI] (n) | main series: mean, standard error | effect |",
              "|---|---|---|---|---|---|"]
     for s in cfg["series"]:
@@ -185,12 +188,15 @@ def control_table(cfg, recs):
             m = stats.describe(scalar(recs[main], k).values())
             if d["n"] == 0:
                 continue
-            if d["n"] < 2:
-                effect = "undecided (n = 1)"
-            elif d["ci"][0] > 0 or d["ci"][1] < 0:
-                effect = "effect (%.1f standard errors)" % (d["mean"] / m["sem"]) if m["sem"] > 0 else "effect"
-            else:
+            z = d["mean"] / m["sem"] if m["sem"] > 0 else math.inf
+            if d["n"] < MIN_N:
+                effect = "undecided (n < %d)" % MIN_N
+            elif not (d["ci"][0] > 0 or d["ci"][1] < 0):
                 effect = "none detected"
+            elif abs(z) < 1:
+                effect = "detected, below the main series' standard error (%.1f)" % z
+            else:
+                effect = "effect (%.1f standard errors)" % z
             lines.append("| %s | %s | %s | %s | %s, %s | %s |" % (s["name"], s.get("what", ""), k, interval_text(d),
                                                               _fmt(m["mean"]), _fmt(m["sem"]), effect))
     return "\n".join(lines) if len(lines) > 2 else ""
