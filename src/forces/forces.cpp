@@ -84,6 +84,29 @@ __attribute__((always_inline)) inline void gather_lane(int nb, const PackedParti
   }
 }
 
+// Four (two) doubles in one AVX (SSE) register: GCC vector extensions, lowered to two SSE2 halves
+// without AVX. Their + and - are the scalar IEEE operations, element by element.
+typedef double v4d __attribute__((vector_size(32), aligned(32), may_alias));
+typedef double v2d __attribute__((vector_size(16), aligned(16), may_alias));
+
+// Lanes l .. l+3 of three batch rows (x, y, z) as four per-lane vectors {x, y, z, 0}: a 4 x 4
+// transpose with a zero fourth row, pure data movement. Per pair of lanes: {x x z z} (a 128-bit
+// load and an insert) and {y y 0 0} (a load), then the two in-lane unpacks. (A transpose of
+// 256-bit rows needs 4 cross-lane vperm2f128 more; LLVM 14's znver2 model also gives those a
+// latency of 100 cycles.)
+__attribute__((always_inline)) inline void transpose_lanes(const double* __restrict x, const double* __restrict y,
+                                                           const double* __restrict z, v4d r[4]) {
+  const v2d o = {0.0, 0.0};
+  for (int h = 0; h < 2; ++h) {
+    const v2d xh = *reinterpret_cast<const v2d*>(x + 2 * h), yh = *reinterpret_cast<const v2d*>(y + 2 * h);
+    const v2d zh = *reinterpret_cast<const v2d*>(z + 2 * h);
+    const v4d xz = __builtin_shufflevector(xh, zh, 0, 1, 2, 3);  // x0 x1 z0 z1
+    const v4d yo = __builtin_shufflevector(yh, o, 0, 1, 2, 3);   // y0 y1 0 0
+    r[2 * h] = __builtin_shufflevector(xz, yo, 0, 4, 2, 6);      // x0 y0 z0 0
+    r[2 * h + 1] = __builtin_shufflevector(xz, yo, 1, 5, 3, 7);  // x1 y1 z1 0
+  }
+}
+
 // What the pair loop reads and writes of the higher member j of the entry kAhead places ahead
 // (its packed record and sums: 2 or 3 cache lines), requested now. The partners are what misses
 // the caches: the lower members and the list are read in memory order, which the hardware
@@ -162,31 +185,52 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::
 
   int nb = 0;
   PackedSums<Friction>* __restrict acc = zeroed_sums<Friction>(static_cast<size_t>(s.size()), work.sums<Friction>());
-  // Law on the batch's lanes, then the results to the particles in list order.
-  auto flush = [&]() {
+  // Law on the batch's lanes, then the results to the particles in list order: lane by lane (a
+  // particle may be in consecutive lanes), each lane's force and torques as {x, y, z, 0} vectors
+  // added to the padded sums with 4-wide operations (per component the additions of a scalar loop).
+  auto scatter_lane = [&](int l, v4d vf, v4d vti, v4d vtj) __attribute__((always_inline)) {
+    const size_t k = slot[l];
+    const Index i = si[l], j = sj[l];
+    v4d* ai = reinterpret_cast<v4d*>(acc + i);  // (not __restrict: lane l + 1's i may be lane l's j)
+    v4d* aj = reinterpret_cast<v4d*>(acc + j);
+    ai[0] = ai[0] + vf;
+    aj[0] = aj[0] - vf;
+    if constexpr (Friction) {
+      ai[1] = ai[1] + vti;
+      aj[1] = aj[1] + vtj;
+      for (int a = 0; a < 3; ++a) xi[3 * k + a] = in.xi[a][l];
+    }
+    state[k] = kTouching | (out.sliding[l] ? kSliding : 0);
+    track_worst(out.delta[l], std::min(in.ai[l], in.aj[l]), s.gid[i], s.gid[j], worst, report);
+    if constexpr (Record) {
+      samples->push_back({i, j, Vec3(in.d[0][l], in.d[1][l], in.d[2][l]), Vec3(out.n[0][l], out.n[1][l], out.n[2][l]),
+                          Vec3(out.ft[0][l], out.ft[1][l], out.ft[2][l]), list.xi[k], out.fn[l], out.delta[l],
+                          out.sliding[l] != 0});
+    }
+  };
+  auto flush = [&]() __attribute__((always_inline)) {
     touching += nb;
     contact::run_batch(kernel, nb, in, out);
-    for (int l = 0; l < nb; ++l) {
-      const size_t k = slot[l];
-      const Index i = si[l], j = sj[l];
-      for (int a = 0; a < 3; ++a) {
-        acc[i].f[a] = acc[i].f[a] + out.f[a][l];
-        acc[j].f[a] = acc[j].f[a] - out.f[a][l];
-      }
+    int l = 0;
+    for (; l + 4 <= nb; l += 4) {
+      v4d vf[4], vti[4], vtj[4];
+      transpose_lanes(out.f[0] + l, out.f[1] + l, out.f[2] + l, vf);
       if constexpr (Friction) {
-        for (int a = 0; a < 3; ++a) {
-          acc[i].t[a] = acc[i].t[a] + out.ti[a][l];
-          acc[j].t[a] = acc[j].t[a] + out.tj[a][l];
-          xi[3 * k + a] = in.xi[a][l];
-        }
+        transpose_lanes(out.ti[0] + l, out.ti[1] + l, out.ti[2] + l, vti);
+        transpose_lanes(out.tj[0] + l, out.tj[1] + l, out.tj[2] + l, vtj);
+      } else {
+        for (int q = 0; q < 4; ++q) vti[q] = vtj[q] = v4d{0.0, 0.0, 0.0, 0.0};  // (unused)
       }
-      state[k] = kTouching | (out.sliding[l] ? kSliding : 0);
-      track_worst(out.delta[l], std::min(in.ai[l], in.aj[l]), s.gid[i], s.gid[j], worst, report);
-      if constexpr (Record) {
-        samples->push_back({i, j, Vec3(in.d[0][l], in.d[1][l], in.d[2][l]), Vec3(out.n[0][l], out.n[1][l], out.n[2][l]),
-                            Vec3(out.ft[0][l], out.ft[1][l], out.ft[2][l]), list.xi[k], out.fn[l], out.delta[l],
-                            out.sliding[l] != 0});
+      for (int q = 0; q < 4; ++q) scatter_lane(l + q, vf[q], vti[q], vtj[q]);
+    }
+    for (; l < nb; ++l) {
+      const v4d vf = {out.f[0][l], out.f[1][l], out.f[2][l], 0.0};
+      v4d vti = {0.0, 0.0, 0.0, 0.0}, vtj = vti;
+      if constexpr (Friction) {
+        vti = v4d{out.ti[0][l], out.ti[1][l], out.ti[2][l], 0.0};
+        vtj = v4d{out.tj[0][l], out.tj[1][l], out.tj[2][l], 0.0};
       }
+      scatter_lane(l, vf, vti, vtj);
     }
     nb = 0;
   };

@@ -5,6 +5,7 @@
 //   damping   (gamma_n or gamma_t > 0): dashpot terms; off: springs only;
 //   record    (output step): each touching pair's force is kept for the analysis.
 // Variants give the same numbers as the general kernel with those terms set to zero.
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -66,18 +67,23 @@ struct alignas(64) PackedParticle<true> {
 static_assert(sizeof(PackedParticle<false>) == 64 && sizeof(PackedParticle<true>) == 128, "1 or 2 cache lines");
 
 // A particle's force (and torque) sums during the loop: one line per partner in the scatter
-// instead of one or two in each of f and t. Copied to the store after the loop.
+// instead of one or two in each of f and t. Copied to the store after the loop. Each vector is
+// padded to 32 bytes, {x, y, z, 0}, so that the scatter adds a pair's force or torque with one
+// 4-wide operation (the pad takes 0 + 0 and stays 0; it is never read).
 template <bool Friction>
 struct alignas(32) PackedSums {
   double f[3];
-  double unused;
+  double pad_f;
 };
 template <>
 struct alignas(64) PackedSums<true> {
-  double f[3], t[3];
-  double unused[2];
+  double f[3];
+  double pad_f;
+  double t[3];
+  double pad_t;
 };
 static_assert(sizeof(PackedSums<false>) == 32 && sizeof(PackedSums<true>) == 64, "half or one cache line");
+static_assert(offsetof(PackedSums<true>, t) == 32, "f and t each in one aligned 32-byte half");
 
 // The force loop's per-evaluation scratch, kept between calls so that it is allocated once (it
 // grows with the store: 96 or 192 bytes per particle, owned or ghost).
