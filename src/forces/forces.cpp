@@ -59,31 +59,6 @@ PackedSums<Friction>* zeroed_sums(size_t n, std::vector<PackedSums<Friction>>& v
   return r;
 }
 
-// Lane nb of the batch: the branch vector and what the law reads of particles i and j.
-template <bool Friction>
-__attribute__((always_inline)) inline void gather_lane(int nb, const PackedParticle<Friction>& pi,
-                                                       const PackedParticle<Friction>& pj, size_t k, double dx,
-                                                       double dy, double dz, double r2, const double* __restrict xi,
-                                                       contact::BatchIn& in) {
-  in.d[0][nb] = dx;
-  in.d[1][nb] = dy;
-  in.d[2][nb] = dz;
-  in.r2[nb] = r2;
-  in.ai[nb] = pi.a;
-  in.aj[nb] = pj.a;
-  for (int a = 0; a < 3; ++a) in.dvp[a][nb] = pi.vp[a] - pj.vp[a];
-  if constexpr (Friction) {
-    for (int a = 0; a < 3; ++a) {
-      in.dvh[a][nb] = pi.vh[a] - pj.vh[a];
-      in.whi[a][nb] = pi.wh[a];
-      in.whj[a][nb] = pj.wh[a];
-      in.wpi[a][nb] = pi.wp[a];
-      in.wpj[a][nb] = pj.wp[a];
-      in.xi[a][nb] = xi[3 * k + a];
-    }
-  }
-}
-
 // Four (two) doubles in one AVX (SSE) register: GCC vector extensions, lowered to two SSE2 halves
 // without AVX. Their + and - are the scalar IEEE operations, element by element.
 typedef double v4d __attribute__((vector_size(32), aligned(32), may_alias));
@@ -104,6 +79,89 @@ __attribute__((always_inline)) inline void transpose_lanes(const double* __restr
     const v4d yo = __builtin_shufflevector(yh, o, 0, 1, 2, 3);   // y0 y1 0 0
     r[2 * h] = __builtin_shufflevector(xz, yo, 0, 4, 2, 6);      // x0 y0 z0 0
     r[2 * h + 1] = __builtin_shufflevector(xz, yo, 1, 5, 3, 7);  // x1 y1 z1 0
+  }
+}
+
+// Lane nb of the batch: the branch vector (computed by the distance test) and the spring.
+__attribute__((always_inline)) inline void gather_geometry(int nb, size_t k, double dx, double dy, double dz,
+                                                           double r2, const double* __restrict xi,
+                                                           contact::BatchIn& in) {
+  in.d[0][nb] = dx;
+  in.d[1][nb] = dy;
+  in.d[2][nb] = dz;
+  in.r2[nb] = r2;
+  for (int a = 0; a < 3; ++a) in.xi[a][nb] = xi[3 * k + a];
+}
+
+// Lane nb of the batch: what the law reads of particles i and j (the lanes after the last full
+// group of 4; gather_group does the others).
+template <bool Friction>
+__attribute__((always_inline)) inline void gather_lane(int nb, const PackedParticle<Friction>& pi,
+                                                       const PackedParticle<Friction>& pj, contact::BatchIn& in) {
+  in.ai[nb] = pi.a;
+  in.aj[nb] = pj.a;
+  for (int a = 0; a < 3; ++a) in.dvp[a][nb] = pi.vp[a] - pj.vp[a];
+  if constexpr (Friction) {
+    for (int a = 0; a < 3; ++a) {
+      in.dvh[a][nb] = pi.vh[a] - pj.vh[a];
+      in.whi[a][nb] = pi.wh[a];
+      in.whj[a][nb] = pj.wh[a];
+      in.wpi[a][nb] = pi.wp[a];
+      in.wpj[a][nb] = pj.wp[a];
+    }
+  }
+}
+
+// Words w and w + 1 of four records r[0..3] as two columns {r0[w], r1[w], r2[w], r3[w]} (w even:
+// 16-byte aligned): {r0 r0 r2 r2} and {r1 r1 r3 r3} (a load and an insert each), two unpacks.
+__attribute__((always_inline)) inline void columns2(const double* const r[4], int w, v4d& c0, v4d& c1) {
+  const v4d A = __builtin_shufflevector(*reinterpret_cast<const v2d*>(r[0] + w),
+                                        *reinterpret_cast<const v2d*>(r[2] + w), 0, 1, 2, 3);
+  const v4d B = __builtin_shufflevector(*reinterpret_cast<const v2d*>(r[1] + w),
+                                        *reinterpret_cast<const v2d*>(r[3] + w), 0, 1, 2, 3);
+  c0 = __builtin_shufflevector(A, B, 0, 4, 2, 6);
+  c1 = __builtin_shufflevector(A, B, 1, 5, 3, 7);
+}
+
+// The words 2 .. W-1 of four records (W = 16 with friction, 8 without) as columns c[w].
+template <int W>
+__attribute__((always_inline)) inline void record_columns(const double* const r[4], v4d c[W]) {
+  for (int w = 2; w < W; w += 2) columns2(r, w, c[w], c[w + 1]);
+}
+
+// Lanes l .. l+3 of the batch (l a multiple of 4): what the law reads of particles i and j, from
+// their records by 4 x 4 transposes (pure data movement), the velocity differences on 4 lanes at
+// once (per lane the subtraction of gather_lane).
+template <bool Friction>
+__attribute__((always_inline)) inline void gather_group(int l, const PackedParticle<Friction>* __restrict rec,
+                                                        const Index* si, const Index* sj, contact::BatchIn& in) {
+  constexpr int W = Friction ? 16 : 8;
+  static_assert(offsetof(PackedParticle<Friction>, a) == 3 * 8 && offsetof(PackedParticle<Friction>, vp) == 4 * 8,
+                "a is word 3, vp words 4-6");
+  const double* ri[4];
+  const double* rj[4];
+  for (int q = 0; q < 4; ++q) {
+    ri[q] = reinterpret_cast<const double*>(rec + si[l + q]);
+    rj[q] = reinterpret_cast<const double*>(rec + sj[l + q]);
+  }
+  v4d ci[W], cj[W];
+  record_columns<W>(ri, ci);
+  record_columns<W>(rj, cj);
+  auto put = [&](double* row, v4d v) __attribute__((always_inline)) { *reinterpret_cast<v4d*>(row + l) = v; };
+  put(in.ai, ci[3]);
+  put(in.aj, cj[3]);
+  for (int a = 0; a < 3; ++a) put(in.dvp[a], ci[4 + a] - cj[4 + a]);
+  if constexpr (Friction) {
+    static_assert(offsetof(PackedParticle<true>, vh) == 7 * 8 && offsetof(PackedParticle<true>, wp) == 10 * 8 &&
+                      offsetof(PackedParticle<true>, wh) == 13 * 8,
+                  "vh words 7-9, wp 10-12, wh 13-15");
+    for (int a = 0; a < 3; ++a) {
+      put(in.dvh[a], ci[7 + a] - cj[7 + a]);
+      put(in.wpi[a], ci[10 + a]);
+      put(in.wpj[a], cj[10 + a]);
+      put(in.whi[a], ci[13 + a]);
+      put(in.whj[a], cj[13 + a]);
+    }
   }
 }
 
@@ -160,9 +218,10 @@ bool copy_out(ParticleStore& s, const PackedSums<Friction>* __restrict acc, cons
   return finite;
 }
 
-// Touching pairs are gathered into a batch (scalar loads), the law runs over the batch on SIMD
-// lanes (contact/batch.hpp), and the results are added to the particles in list order (scalar),
-// so every particle still sums its contacts in the canonical order.
+// Touching pairs are gathered into a batch (each 4 by transposes of their records), the law runs
+// over the batch on SIMD lanes (contact/batch.hpp), and the results are added to the particles in
+// list order (lane by lane, a 4-wide addition per vector), so every particle still sums its
+// contacts in the canonical order.
 template <bool Friction, bool Damping, bool Record>
 void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::LawParams& law,
                const BackgroundDamping& bg, double dt, bool kick, ForceWorkspace& work,
@@ -235,7 +294,8 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::
     nb = 0;
   };
 
-  // Scalar gather: this CPU's vector gathers are slower than plain loads (measured).
+  // No vector gather instructions: this CPU's are slower than plain loads (measured); the records of
+  // each 4 touching pairs are transposed into the batch instead (gather_group).
   for (size_t k = 0; k < npairs; ++k) {
     const size_t i = static_cast<size_t>(lo[k]), j = static_cast<size_t>(hi[k]);
     prefetch_partner<Friction>(hi, k + kAhead, npairs, rec, acc);
@@ -256,10 +316,16 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::
     slot[nb] = k;
     si[nb] = static_cast<Index>(i);
     sj[nb] = static_cast<Index>(j);
-    gather_lane<Friction>(nb, pi, pj, k, dx, dy, dz, r2, xi, in);
-    if (++nb == kBatch) flush();
+    gather_geometry(nb, k, dx, dy, dz, r2, xi, in);
+    if ((++nb & 3) == 0) {  // a group of 4 lanes complete: their particles' records
+      gather_group<Friction>(nb - 4, rec, si, sj, in);
+      if (nb == kBatch) flush();
+    }
   }
-  if (nb > 0) flush();
+  if (nb > 0) {
+    for (int l = nb & ~3; l < nb; ++l) gather_lane<Friction>(l, rec[si[l]], rec[sj[l]], in);
+    flush();
+  }
   report.finite = copy_out<Friction>(s, acc, bg, kick, dt);
   report.max_overlap_ratio = worst;
   report.touching = touching;

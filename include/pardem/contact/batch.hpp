@@ -2,10 +2,10 @@
 // Runs a per-contact law (a callable ContactIn -> ContactOut, e.g. LinearSpringDashpot) over a
 // batch of touching pairs stored as structure of arrays. The law is inlined into the lane loop,
 // which the compiler vectorises (the law is branch-free), so the expensive part of the force loop
-// runs on SIMD lanes. Gathering the inputs and scattering the results stay scalar in the caller,
-// in list order, which keeps each particle's summation order canonical. A new law is one new
-// callable; this file does not change. tests/contact/test_batch.cpp checks that a lane gives the
-// bits of a scalar call.
+// runs on SIMD lanes. Gathering the inputs and scattering the results stay in the caller (the
+// scatter in list order, lane by lane, which keeps each particle's summation order canonical). A
+// new law is one new callable; this file does not change. tests/contact/test_batch.cpp checks
+// that a lane gives the bits of a scalar call.
 #include <cstdint>
 
 #include "pardem/contact/lane.hpp"
