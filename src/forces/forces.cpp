@@ -123,45 +123,53 @@ __attribute__((always_inline)) inline void columns2(const double* const r[4], in
   c1 = __builtin_shufflevector(A, B, 1, 5, 3, 7);
 }
 
-// The words 2 .. W-1 of four records (W = 16 with friction, 8 without) as columns c[w].
-template <int W>
-__attribute__((always_inline)) inline void record_columns(const double* const r[4], v4d c[W]) {
-  for (int w = 2; w < W; w += 2) columns2(r, w, c[w], c[w + 1]);
-}
-
 // Lanes l .. l+3 of the batch (l a multiple of 4): what the law reads of particles i and j, from
 // their records by 4 x 4 transposes (pure data movement), the velocity differences on 4 lanes at
-// once (per lane the subtraction of gather_lane).
+// once (per lane the subtraction of gather_lane). Word by word pair (i's and j's columns together,
+// each stored at once: few registers live).
 template <bool Friction>
 __attribute__((always_inline)) inline void gather_group(int l, const PackedParticle<Friction>* __restrict rec,
                                                         const Index* si, const Index* sj, contact::BatchIn& in) {
-  constexpr int W = Friction ? 16 : 8;
+  constexpr int W = Friction ? 16 : 8;  // words 2 .. W-1: a, vp (, vh, wp, wh)
   static_assert(offsetof(PackedParticle<Friction>, a) == 3 * 8 && offsetof(PackedParticle<Friction>, vp) == 4 * 8,
                 "a is word 3, vp words 4-6");
+  if constexpr (Friction)
+    static_assert(offsetof(PackedParticle<true>, vh) == 7 * 8 && offsetof(PackedParticle<true>, wp) == 10 * 8 &&
+                      offsetof(PackedParticle<true>, wh) == 13 * 8,
+                  "vh words 7-9, wp 10-12, wh 13-15");
   const double* ri[4];
   const double* rj[4];
   for (int q = 0; q < 4; ++q) {
     ri[q] = reinterpret_cast<const double*>(rec + si[l + q]);
     rj[q] = reinterpret_cast<const double*>(rec + sj[l + q]);
   }
-  v4d ci[W], cj[W];
-  record_columns<W>(ri, ci);
-  record_columns<W>(rj, cj);
   auto put = [&](double* row, v4d v) __attribute__((always_inline)) { *reinterpret_cast<v4d*>(row + l) = v; };
-  put(in.ai, ci[3]);
-  put(in.aj, cj[3]);
-  for (int a = 0; a < 3; ++a) put(in.dvp[a], ci[4 + a] - cj[4 + a]);
-  if constexpr (Friction) {
-    static_assert(offsetof(PackedParticle<true>, vh) == 7 * 8 && offsetof(PackedParticle<true>, wp) == 10 * 8 &&
-                      offsetof(PackedParticle<true>, wh) == 13 * 8,
-                  "vh words 7-9, wp 10-12, wh 13-15");
-    for (int a = 0; a < 3; ++a) {
-      put(in.dvh[a], ci[7 + a] - cj[7 + a]);
-      put(in.wpi[a], ci[10 + a]);
-      put(in.wpj[a], cj[10 + a]);
-      put(in.whi[a], ci[13 + a]);
-      put(in.whj[a], cj[13 + a]);
+  // Word w's columns of i and j to the batch.
+  auto word = [&](int w, v4d ci, v4d cj) __attribute__((always_inline)) {
+    if (w == 3) {
+      put(in.ai, ci);
+      put(in.aj, cj);
+    } else if (w >= 4 && w < 7) {
+      put(in.dvp[w - 4], ci - cj);
+    } else if constexpr (Friction) {
+      if (w >= 7 && w < 10) {
+        put(in.dvh[w - 7], ci - cj);
+      } else if (w >= 10 && w < 13) {
+        put(in.wpi[w - 10], ci);
+        put(in.wpj[w - 10], cj);
+      } else if (w >= 13) {
+        put(in.whi[w - 13], ci);
+        put(in.whj[w - 13], cj);
+      }
     }
+  };
+#pragma GCC unroll 8
+  for (int w = 2; w < W; w += 2) {
+    v4d ci0, ci1, cj0, cj1;
+    columns2(ri, w, ci0, ci1);
+    columns2(rj, w, cj0, cj1);
+    word(w, ci0, cj0);
+    word(w + 1, ci1, cj1);
   }
 }
 
