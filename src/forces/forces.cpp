@@ -59,16 +59,45 @@ PackedSums<Friction>* zeroed_sums(size_t n, std::vector<PackedSums<Friction>>& v
   return r;
 }
 
-// Lane nb of the batch: the branch vector and what the law reads of particles i and j.
-template <bool Friction>
-__attribute__((always_inline)) inline void gather_lane(int nb, const PackedParticle<Friction>& pi,
-                                                       const PackedParticle<Friction>& pj, size_t k, double dx,
-                                                       double dy, double dz, double r2, const double* __restrict xi,
-                                                       contact::BatchIn& in) {
+// Four (two) doubles in one AVX (SSE) register: GCC vector extensions, lowered to two SSE2 halves
+// without AVX. Their + and - are the scalar IEEE operations, element by element.
+typedef double v4d __attribute__((vector_size(32), aligned(32), may_alias));
+typedef double v2d __attribute__((vector_size(16), aligned(16), may_alias));
+
+// Lanes l .. l+3 of three batch rows (x, y, z) as four per-lane vectors {x, y, z, 0}: a 4 x 4
+// transpose with a zero fourth row, pure data movement. Per pair of lanes: {x x z z} (a 128-bit
+// load and an insert) and {y y 0 0} (a load), then the two in-lane unpacks. (A transpose of
+// 256-bit rows needs 4 cross-lane vperm2f128 more; LLVM 14's znver2 model also gives those a
+// latency of 100 cycles.)
+__attribute__((always_inline)) inline void transpose_lanes(const double* __restrict x, const double* __restrict y,
+                                                           const double* __restrict z, v4d r[4]) {
+  const v2d o = {0.0, 0.0};
+  for (int h = 0; h < 2; ++h) {
+    const v2d xh = *reinterpret_cast<const v2d*>(x + 2 * h), yh = *reinterpret_cast<const v2d*>(y + 2 * h);
+    const v2d zh = *reinterpret_cast<const v2d*>(z + 2 * h);
+    const v4d xz = __builtin_shufflevector(xh, zh, 0, 1, 2, 3);  // x0 x1 z0 z1
+    const v4d yo = __builtin_shufflevector(yh, o, 0, 1, 2, 3);   // y0 y1 0 0
+    r[2 * h] = __builtin_shufflevector(xz, yo, 0, 4, 2, 6);      // x0 y0 z0 0
+    r[2 * h + 1] = __builtin_shufflevector(xz, yo, 1, 5, 3, 7);  // x1 y1 z1 0
+  }
+}
+
+// Lane nb of the batch: the branch vector (computed by the distance test) and the spring.
+__attribute__((always_inline)) inline void gather_geometry(int nb, size_t k, double dx, double dy, double dz,
+                                                           double r2, const double* __restrict xi,
+                                                           contact::BatchIn& in) {
   in.d[0][nb] = dx;
   in.d[1][nb] = dy;
   in.d[2][nb] = dz;
   in.r2[nb] = r2;
+  for (int a = 0; a < 3; ++a) in.xi[a][nb] = xi[3 * k + a];
+}
+
+// Lane nb of the batch: what the law reads of particles i and j (the lanes after the last full
+// group of 4; gather_group does the others).
+template <bool Friction>
+__attribute__((always_inline)) inline void gather_lane(int nb, const PackedParticle<Friction>& pi,
+                                                       const PackedParticle<Friction>& pj, contact::BatchIn& in) {
   in.ai[nb] = pi.a;
   in.aj[nb] = pj.a;
   for (int a = 0; a < 3; ++a) in.dvp[a][nb] = pi.vp[a] - pj.vp[a];
@@ -79,8 +108,68 @@ __attribute__((always_inline)) inline void gather_lane(int nb, const PackedParti
       in.whj[a][nb] = pj.wh[a];
       in.wpi[a][nb] = pi.wp[a];
       in.wpj[a][nb] = pj.wp[a];
-      in.xi[a][nb] = xi[3 * k + a];
     }
+  }
+}
+
+// Words w and w + 1 of four records r[0..3] as two columns {r0[w], r1[w], r2[w], r3[w]} (w even:
+// 16-byte aligned): {r0 r0 r2 r2} and {r1 r1 r3 r3} (a load and an insert each), two unpacks.
+__attribute__((always_inline)) inline void columns2(const double* const r[4], int w, v4d& c0, v4d& c1) {
+  const v4d A = __builtin_shufflevector(*reinterpret_cast<const v2d*>(r[0] + w),
+                                        *reinterpret_cast<const v2d*>(r[2] + w), 0, 1, 2, 3);
+  const v4d B = __builtin_shufflevector(*reinterpret_cast<const v2d*>(r[1] + w),
+                                        *reinterpret_cast<const v2d*>(r[3] + w), 0, 1, 2, 3);
+  c0 = __builtin_shufflevector(A, B, 0, 4, 2, 6);
+  c1 = __builtin_shufflevector(A, B, 1, 5, 3, 7);
+}
+
+// Lanes l .. l+3 of the batch (l a multiple of 4): what the law reads of particles i and j, from
+// their records by 4 x 4 transposes (pure data movement), the velocity differences on 4 lanes at
+// once (per lane the subtraction of gather_lane). Word by word pair (i's and j's columns together,
+// each stored at once: few registers live).
+template <bool Friction>
+__attribute__((always_inline)) inline void gather_group(int l, const PackedParticle<Friction>* __restrict rec,
+                                                        const Index* si, const Index* sj, contact::BatchIn& in) {
+  constexpr int W = Friction ? 16 : 8;  // words 2 .. W-1: a, vp (, vh, wp, wh)
+  static_assert(offsetof(PackedParticle<Friction>, a) == 3 * 8 && offsetof(PackedParticle<Friction>, vp) == 4 * 8,
+                "a is word 3, vp words 4-6");
+  if constexpr (Friction)
+    static_assert(offsetof(PackedParticle<true>, vh) == 7 * 8 && offsetof(PackedParticle<true>, wp) == 10 * 8 &&
+                      offsetof(PackedParticle<true>, wh) == 13 * 8,
+                  "vh words 7-9, wp 10-12, wh 13-15");
+  const double* ri[4];
+  const double* rj[4];
+  for (int q = 0; q < 4; ++q) {
+    ri[q] = reinterpret_cast<const double*>(rec + si[l + q]);
+    rj[q] = reinterpret_cast<const double*>(rec + sj[l + q]);
+  }
+  auto put = [&](double* row, v4d v) __attribute__((always_inline)) { *reinterpret_cast<v4d*>(row + l) = v; };
+  // Word w's columns of i and j to the batch.
+  auto word = [&](int w, v4d ci, v4d cj) __attribute__((always_inline)) {
+    if (w == 3) {
+      put(in.ai, ci);
+      put(in.aj, cj);
+    } else if (w >= 4 && w < 7) {
+      put(in.dvp[w - 4], ci - cj);
+    } else if constexpr (Friction) {
+      if (w >= 7 && w < 10) {
+        put(in.dvh[w - 7], ci - cj);
+      } else if (w >= 10 && w < 13) {
+        put(in.wpi[w - 10], ci);
+        put(in.wpj[w - 10], cj);
+      } else if (w >= 13) {
+        put(in.whi[w - 13], ci);
+        put(in.whj[w - 13], cj);
+      }
+    }
+  };
+#pragma GCC unroll 8
+  for (int w = 2; w < W; w += 2) {
+    v4d ci0, ci1, cj0, cj1;
+    columns2(ri, w, ci0, ci1);
+    columns2(rj, w, cj0, cj1);
+    word(w, ci0, cj0);
+    word(w + 1, ci1, cj1);
   }
 }
 
@@ -137,9 +226,10 @@ bool copy_out(ParticleStore& s, const PackedSums<Friction>* __restrict acc, cons
   return finite;
 }
 
-// Touching pairs are gathered into a batch (scalar loads), the law runs over the batch on SIMD
-// lanes (contact/batch.hpp), and the results are added to the particles in list order (scalar),
-// so every particle still sums its contacts in the canonical order.
+// Touching pairs are gathered into a batch (each 4 by transposes of their records), the law runs
+// over the batch on SIMD lanes (contact/batch.hpp), and the results are added to the particles in
+// list order (lane by lane, a 4-wide addition per vector), so every particle still sums its
+// contacts in the canonical order.
 template <bool Friction, bool Damping, bool Record>
 void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::LawParams& law,
                const BackgroundDamping& bg, double dt, bool kick, ForceWorkspace& work,
@@ -162,36 +252,58 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::
 
   int nb = 0;
   PackedSums<Friction>* __restrict acc = zeroed_sums<Friction>(static_cast<size_t>(s.size()), work.sums<Friction>());
-  // Law on the batch's lanes, then the results to the particles in list order.
-  auto flush = [&]() {
+  // Law on the batch's lanes, then the results to the particles in list order: lane by lane (a
+  // particle may be in consecutive lanes), each lane's force and torques as {x, y, z, 0} vectors
+  // added to the padded sums with 4-wide operations (per component the additions of a scalar loop).
+  auto scatter_lane = [&](int l, v4d vf, v4d vti, v4d vtj) __attribute__((always_inline)) {
+    const size_t k = slot[l];
+    const Index i = si[l], j = sj[l];
+    v4d* ai = reinterpret_cast<v4d*>(acc + i);  // (not __restrict: lane l + 1's i may be lane l's j)
+    v4d* aj = reinterpret_cast<v4d*>(acc + j);
+    ai[0] = ai[0] + vf;
+    aj[0] = aj[0] - vf;
+    if constexpr (Friction) {
+      ai[1] = ai[1] + vti;
+      aj[1] = aj[1] + vtj;
+      for (int a = 0; a < 3; ++a) xi[3 * k + a] = in.xi[a][l];
+    }
+    state[k] = kTouching | (out.sliding[l] ? kSliding : 0);
+    track_worst(out.delta[l], std::min(in.ai[l], in.aj[l]), s.gid[i], s.gid[j], worst, report);
+    if constexpr (Record) {
+      samples->push_back({i, j, Vec3(in.d[0][l], in.d[1][l], in.d[2][l]), Vec3(out.n[0][l], out.n[1][l], out.n[2][l]),
+                          Vec3(out.ft[0][l], out.ft[1][l], out.ft[2][l]), list.xi[k], out.fn[l], out.delta[l],
+                          out.sliding[l] != 0});
+    }
+  };
+  auto flush = [&]() __attribute__((always_inline)) {
     touching += nb;
     contact::run_batch(kernel, nb, in, out);
-    for (int l = 0; l < nb; ++l) {
-      const size_t k = slot[l];
-      const Index i = si[l], j = sj[l];
-      for (int a = 0; a < 3; ++a) {
-        acc[i].f[a] = acc[i].f[a] + out.f[a][l];
-        acc[j].f[a] = acc[j].f[a] - out.f[a][l];
-      }
+    int l = 0;
+    for (; l + 4 <= nb; l += 4) {
+      v4d vf[4], vti[4], vtj[4];
+      transpose_lanes(out.f[0] + l, out.f[1] + l, out.f[2] + l, vf);
       if constexpr (Friction) {
-        for (int a = 0; a < 3; ++a) {
-          acc[i].t[a] = acc[i].t[a] + out.ti[a][l];
-          acc[j].t[a] = acc[j].t[a] + out.tj[a][l];
-          xi[3 * k + a] = in.xi[a][l];
-        }
+        transpose_lanes(out.ti[0] + l, out.ti[1] + l, out.ti[2] + l, vti);
+        transpose_lanes(out.tj[0] + l, out.tj[1] + l, out.tj[2] + l, vtj);
+      } else {
+        for (int q = 0; q < 4; ++q) vti[q] = vtj[q] = v4d{0.0, 0.0, 0.0, 0.0};  // (unused)
       }
-      state[k] = kTouching | (out.sliding[l] ? kSliding : 0);
-      track_worst(out.delta[l], std::min(in.ai[l], in.aj[l]), s.gid[i], s.gid[j], worst, report);
-      if constexpr (Record) {
-        samples->push_back({i, j, Vec3(in.d[0][l], in.d[1][l], in.d[2][l]), Vec3(out.n[0][l], out.n[1][l], out.n[2][l]),
-                            Vec3(out.ft[0][l], out.ft[1][l], out.ft[2][l]), list.xi[k], out.fn[l], out.delta[l],
-                            out.sliding[l] != 0});
+      for (int q = 0; q < 4; ++q) scatter_lane(l + q, vf[q], vti[q], vtj[q]);
+    }
+    for (; l < nb; ++l) {
+      const v4d vf = {out.f[0][l], out.f[1][l], out.f[2][l], 0.0};
+      v4d vti = {0.0, 0.0, 0.0, 0.0}, vtj = vti;
+      if constexpr (Friction) {
+        vti = v4d{out.ti[0][l], out.ti[1][l], out.ti[2][l], 0.0};
+        vtj = v4d{out.tj[0][l], out.tj[1][l], out.tj[2][l], 0.0};
       }
+      scatter_lane(l, vf, vti, vtj);
     }
     nb = 0;
   };
 
-  // Scalar gather: this CPU's vector gathers are slower than plain loads (measured).
+  // No vector gather instructions: this CPU's are slower than plain loads (measured); the records of
+  // each 4 touching pairs are transposed into the batch instead (gather_group).
   for (size_t k = 0; k < npairs; ++k) {
     const size_t i = static_cast<size_t>(lo[k]), j = static_cast<size_t>(hi[k]);
     prefetch_partner<Friction>(hi, k + kAhead, npairs, rec, acc);
@@ -212,10 +324,16 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::
     slot[nb] = k;
     si[nb] = static_cast<Index>(i);
     sj[nb] = static_cast<Index>(j);
-    gather_lane<Friction>(nb, pi, pj, k, dx, dy, dz, r2, xi, in);
-    if (++nb == kBatch) flush();
+    gather_geometry(nb, k, dx, dy, dz, r2, xi, in);
+    if ((++nb & 3) == 0) {  // a group of 4 lanes complete: their particles' records
+      gather_group<Friction>(nb - 4, rec, si, sj, in);
+      if (nb == kBatch) flush();
+    }
   }
-  if (nb > 0) flush();
+  if (nb > 0) {
+    for (int l = nb & ~3; l < nb; ++l) gather_lane<Friction>(l, rec[si[l]], rec[sj[l]], in);
+    flush();
+  }
   report.finite = copy_out<Friction>(s, acc, bg, kick, dt);
   report.max_overlap_ratio = worst;
   report.touching = touching;
