@@ -226,6 +226,53 @@ bool copy_out(ParticleStore& s, const PackedSums<Friction>* __restrict acc, cons
   return finite;
 }
 
+// Lanes l .. l+n-1 (n <= 4) of the batch's results as per-lane {x, y, z, 0} vectors of the force
+// and the two torques (frictionless: zero torques, unused): a full group by transposes, the lanes
+// after the last full group one by one. Pure data movement.
+template <bool Friction>
+__attribute__((always_inline)) inline void lane_vectors(const contact::BatchOut& out, int l, int n, v4d vf[4],
+                                                        v4d vti[4], v4d vtj[4]) {
+  if (n == 4) {
+    transpose_lanes(out.f[0] + l, out.f[1] + l, out.f[2] + l, vf);
+    if constexpr (Friction) {
+      transpose_lanes(out.ti[0] + l, out.ti[1] + l, out.ti[2] + l, vti);
+      transpose_lanes(out.tj[0] + l, out.tj[1] + l, out.tj[2] + l, vtj);
+    }
+  } else {
+    for (int q = 0; q < n; ++q) {
+      vf[q] = v4d{out.f[0][l + q], out.f[1][l + q], out.f[2][l + q], 0.0};
+      if constexpr (Friction) {
+        vti[q] = v4d{out.ti[0][l + q], out.ti[1][l + q], out.ti[2][l + q], 0.0};
+        vtj[q] = v4d{out.tj[0][l + q], out.tj[1][l + q], out.tj[2][l + q], 0.0};
+      }
+    }
+  }
+  if constexpr (!Friction)
+    for (int q = 0; q < 4; ++q) vti[q] = vtj[q] = v4d{0.0, 0.0, 0.0, 0.0};
+}
+
+// One lane's force and torques added to the padded sums of i and j, 4-wide (per component the
+// additions of a scalar loop; the pads take 0 + 0). Not __restrict: lane l + 1's i may be lane l's j.
+template <bool Friction>
+__attribute__((always_inline)) inline void add_lane(PackedSums<Friction>* acc, Index i, Index j, v4d vf, v4d vti,
+                                                    v4d vtj) {
+  v4d* ai = reinterpret_cast<v4d*>(acc + i);
+  v4d* aj = reinterpret_cast<v4d*>(acc + j);
+  ai[0] = ai[0] + vf;
+  aj[0] = aj[0] - vf;
+  if constexpr (Friction) {
+    ai[1] = ai[1] + vti;
+    aj[1] = aj[1] + vtj;
+  }
+}
+
+// Lane l of the batch as the analysis's record of the contact (output steps only).
+inline ContactSample lane_sample(const contact::BatchIn& in, const contact::BatchOut& out, int l, Index i, Index j,
+                                 const Vec3& spring) {
+  return {i, j, Vec3(in.d[0][l], in.d[1][l], in.d[2][l]), Vec3(out.n[0][l], out.n[1][l], out.n[2][l]),
+          Vec3(out.ft[0][l], out.ft[1][l], out.ft[2][l]), spring, out.fn[l], out.delta[l], out.sliding[l] != 0};
+}
+
 // Touching pairs are gathered into a batch (each 4 by transposes of their records), the law runs
 // over the batch on SIMD lanes (contact/batch.hpp), and the results are added to the particles in
 // list order (lane by lane, a 4-wide addition per vector), so every particle still sums its
@@ -258,46 +305,21 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::
   auto scatter_lane = [&](int l, v4d vf, v4d vti, v4d vtj) __attribute__((always_inline)) {
     const size_t k = slot[l];
     const Index i = si[l], j = sj[l];
-    v4d* ai = reinterpret_cast<v4d*>(acc + i);  // (not __restrict: lane l + 1's i may be lane l's j)
-    v4d* aj = reinterpret_cast<v4d*>(acc + j);
-    ai[0] = ai[0] + vf;
-    aj[0] = aj[0] - vf;
-    if constexpr (Friction) {
-      ai[1] = ai[1] + vti;
-      aj[1] = aj[1] + vtj;
+    add_lane<Friction>(acc, i, j, vf, vti, vtj);
+    if constexpr (Friction)
       for (int a = 0; a < 3; ++a) xi[3 * k + a] = in.xi[a][l];
-    }
     state[k] = kTouching | (out.sliding[l] ? kSliding : 0);
     track_worst(out.delta[l], std::min(in.ai[l], in.aj[l]), s.gid[i], s.gid[j], worst, report);
-    if constexpr (Record) {
-      samples->push_back({i, j, Vec3(in.d[0][l], in.d[1][l], in.d[2][l]), Vec3(out.n[0][l], out.n[1][l], out.n[2][l]),
-                          Vec3(out.ft[0][l], out.ft[1][l], out.ft[2][l]), list.xi[k], out.fn[l], out.delta[l],
-                          out.sliding[l] != 0});
-    }
+    if constexpr (Record) samples->push_back(lane_sample(in, out, l, i, j, list.xi[k]));
   };
   auto flush = [&]() __attribute__((always_inline)) {
     touching += nb;
     contact::run_batch(kernel, nb, in, out);
-    int l = 0;
-    for (; l + 4 <= nb; l += 4) {
+    for (int l = 0; l < nb; l += 4) {
+      const int n = std::min(4, nb - l);
       v4d vf[4], vti[4], vtj[4];
-      transpose_lanes(out.f[0] + l, out.f[1] + l, out.f[2] + l, vf);
-      if constexpr (Friction) {
-        transpose_lanes(out.ti[0] + l, out.ti[1] + l, out.ti[2] + l, vti);
-        transpose_lanes(out.tj[0] + l, out.tj[1] + l, out.tj[2] + l, vtj);
-      } else {
-        for (int q = 0; q < 4; ++q) vti[q] = vtj[q] = v4d{0.0, 0.0, 0.0, 0.0};  // (unused)
-      }
-      for (int q = 0; q < 4; ++q) scatter_lane(l + q, vf[q], vti[q], vtj[q]);
-    }
-    for (; l < nb; ++l) {
-      const v4d vf = {out.f[0][l], out.f[1][l], out.f[2][l], 0.0};
-      v4d vti = {0.0, 0.0, 0.0, 0.0}, vtj = vti;
-      if constexpr (Friction) {
-        vti = v4d{out.ti[0][l], out.ti[1][l], out.ti[2][l], 0.0};
-        vtj = v4d{out.tj[0][l], out.tj[1][l], out.tj[2][l], 0.0};
-      }
-      scatter_lane(l, vf, vti, vtj);
+      lane_vectors<Friction>(out, l, n, vf, vti, vtj);
+      for (int q = 0; q < n; ++q) scatter_lane(l + q, vf[q], vti[q], vtj[q]);
     }
     nb = 0;
   };
