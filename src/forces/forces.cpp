@@ -226,29 +226,23 @@ bool copy_out(ParticleStore& s, const PackedSums<Friction>* __restrict acc, cons
   return finite;
 }
 
-// Lanes l .. l+n-1 (n <= 4) of the batch's results as per-lane {x, y, z, 0} vectors of the force
-// and the two torques (frictionless: zero torques, unused): a full group by transposes, the lanes
-// after the last full group one by one. Pure data movement.
+// Lanes l .. l+3 of the batch's results as per-lane {x, y, z, 0} vectors of the force and the two
+// torques (frictionless: zero torques, unused), by transposes. Pure data movement.
 template <bool Friction>
-__attribute__((always_inline)) inline void lane_vectors(const contact::BatchOut& out, int l, int n, v4d vf[4],
-                                                        v4d vti[4], v4d vtj[4]) {
-  if (n == 4) {
-    transpose_lanes(out.f[0] + l, out.f[1] + l, out.f[2] + l, vf);
-    if constexpr (Friction) {
-      transpose_lanes(out.ti[0] + l, out.ti[1] + l, out.ti[2] + l, vti);
-      transpose_lanes(out.tj[0] + l, out.tj[1] + l, out.tj[2] + l, vtj);
-    }
+__attribute__((always_inline)) inline void lane_vectors(const contact::BatchOut& out, int l, v4d vf[4], v4d vti[4],
+                                                        v4d vtj[4]) {
+  transpose_lanes(out.f[0] + l, out.f[1] + l, out.f[2] + l, vf);
+  if constexpr (Friction) {
+    transpose_lanes(out.ti[0] + l, out.ti[1] + l, out.ti[2] + l, vti);
+    transpose_lanes(out.tj[0] + l, out.tj[1] + l, out.tj[2] + l, vtj);
   } else {
-    for (int q = 0; q < n; ++q) {
-      vf[q] = v4d{out.f[0][l + q], out.f[1][l + q], out.f[2][l + q], 0.0};
-      if constexpr (Friction) {
-        vti[q] = v4d{out.ti[0][l + q], out.ti[1][l + q], out.ti[2][l + q], 0.0};
-        vtj[q] = v4d{out.tj[0][l + q], out.tj[1][l + q], out.tj[2][l + q], 0.0};
-      }
-    }
-  }
-  if constexpr (!Friction)
     for (int q = 0; q < 4; ++q) vti[q] = vtj[q] = v4d{0.0, 0.0, 0.0, 0.0};
+  }
+}
+
+// Lane l of three batch rows as one vector {x, y, z, 0} (the lanes after the last full group).
+__attribute__((always_inline)) inline v4d lane_vector(const double (&row)[3][contact::kBatch], int l) {
+  return v4d{row[0][l], row[1][l], row[2][l], 0.0};
 }
 
 // One lane's force and torques added to the padded sums of i and j, 4-wide (per component the
@@ -299,12 +293,10 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::
 
   int nb = 0;
   PackedSums<Friction>* __restrict acc = zeroed_sums<Friction>(static_cast<size_t>(s.size()), work.sums<Friction>());
-  // Law on the batch's lanes, then the results to the particles in list order: lane by lane (a
-  // particle may be in consecutive lanes), each lane's force and torques as {x, y, z, 0} vectors
-  // added to the padded sums with 4-wide operations (per component the additions of a scalar loop).
+  // Law on the batch's lanes, then the results to the particles in list order, lane by lane (a
+  // particle may be in consecutive lanes), each as 4-wide additions (add_lane).
   auto scatter_lane = [&](int l, v4d vf, v4d vti, v4d vtj) __attribute__((always_inline)) {
-    const size_t k = slot[l];
-    const Index i = si[l], j = sj[l];
+    const size_t k = slot[l]; const Index i = si[l], j = sj[l];
     add_lane<Friction>(acc, i, j, vf, vti, vtj);
     if constexpr (Friction)
       for (int a = 0; a < 3; ++a) xi[3 * k + a] = in.xi[a][l];
@@ -315,12 +307,14 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::
   auto flush = [&]() __attribute__((always_inline)) {
     touching += nb;
     contact::run_batch(kernel, nb, in, out);
-    for (int l = 0; l < nb; l += 4) {
-      const int n = std::min(4, nb - l);
+    int l = 0;
+    for (; l + 4 <= nb; l += 4) {
       v4d vf[4], vti[4], vtj[4];
-      lane_vectors<Friction>(out, l, n, vf, vti, vtj);
-      for (int q = 0; q < n; ++q) scatter_lane(l + q, vf[q], vti[q], vtj[q]);
+      lane_vectors<Friction>(out, l, vf, vti, vtj);
+      for (int q = 0; q < 4; ++q) scatter_lane(l + q, vf[q], vti[q], vtj[q]);
     }
+    for (; l < nb; ++l)  // (frictionless: the torque vectors are built and not used)
+      scatter_lane(l, lane_vector(out.f, l), lane_vector(out.ti, l), lane_vector(out.tj, l));
     nb = 0;
   };
 
