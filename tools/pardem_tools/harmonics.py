@@ -40,6 +40,11 @@ def _p4(x):
     return (35.0 * x ** 4 - 30.0 * x * x + 3.0) / 8.0
 
 
+def shape(a2, a4, cos_theta):
+    """g / a0 = 1 + a2 P2 + a4 P4 at the given cos(theta) (point values, not bin averages)."""
+    return 1.0 + a2 * _p2(cos_theta) + a4 * _p4(cos_theta)
+
+
 def _int_p2(x):  # antiderivative of P2
     return 0.5 * (x ** 3 - x)
 

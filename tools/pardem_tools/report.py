@@ -74,6 +74,12 @@ def band_verdict(ds, lo, hi):
 MAIN = {"0.1": "mu0.1", "0.01": "mu0.01", "0": "mu0"}
 
 
+def claim_sets(cfg):
+    """[(file-name suffix, {mu: series})]: the main series, then each [[claim_set]] of the campaign
+    (its series standing for those mu, the main series for the others)."""
+    return [("", dict(MAIN))] + [("-" + cs["name"], dict(MAIN, **cs["series"])) for cs in cfg.get("claim_set", [])]
+
+
 def claims(recs, names=MAIN):
     """Rows (claim, paper, ensemble value, verdict) from the records of the series that `names`
     gives for each mu (the main series by default; a claim set of the campaign substitutes others,
@@ -265,8 +271,7 @@ def write_report(cfg, figures, reproduction):
     counts = ", ".join("%s: %d" % (k, len(v)) for k, v in recs.items())
     controls = control_table(cfg, recs)
     sets = []
-    for cs in cfg.get("claim_set", []):
-        names = dict(MAIN, **cs["series"])
+    for cs, (_, names) in zip(cfg.get("claim_set", []), claim_sets(cfg)[1:]):
         sets += ["The claim table again, %s (series: %s):" % (cs["title"], ", ".join(
             "mu %s = %s" % (mu, names[mu]) for mu in ("0", "0.01", "0.1"))), "", claim_table(recs, names), ""]
     block = "\n".join([BEGIN, "", "Realizations per series: %s (campaign: %d seeds each). Verdicts need n >= %d in every "
@@ -282,7 +287,7 @@ def write_report(cfg, figures, reproduction):
             text += "\n" + block + "\n"
         with open(reproduction, "w") as f:
             f.write(text)
-    written = report_figures.ensemble_figures(recs, figures, PLACES["runs"], cfg.get("claim_set", []))
+    written = report_figures.ensemble_figures(recs, figures, PLACES["runs"], claim_sets(cfg))
     summary = {k: {s: r["scalars"] for s, r in v.items()} for k, v in recs.items()}
     with open(os.path.join(RECORDS, "..", "summary.json"), "w") as f:
         json.dump(summary, f, indent=0, sort_keys=True)

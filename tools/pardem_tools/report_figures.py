@@ -23,11 +23,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from . import stats  # noqa: E402
+from . import harmonics, stats  # noqa: E402
 from .ensemble import CLASSES, GRID  # noqa: E402
 
 COLORS = {"0": "tab:blue", "0.01": "tab:orange", "0.1": "tab:green"}
-MAIN = (("0", "mu0"), ("0.01", "mu0.01"), ("0.1", "mu0.1"))
 POLAR = (("density", "contacts P(theta)"), ("mean_fn", "mean f_n"), ("mean_mobilization", "mean f_t / (mu f_n)"))
 TAUS = ("0", "0.5", "1")
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -70,12 +69,11 @@ def _curve_figures(main, out, suffix):
 def polar_curves(rs, quantity, tau, theta):
     """g/a0 on theta for each realization with coefficients (rows), from its a2, a4."""
     c = np.cos(theta)
-    p2, p4 = 0.5 * (3 * c ** 2 - 1), (35 * c ** 4 - 30 * c ** 2 + 3) / 8
     rows = []
     for r in rs.values():
         co = r["polar"].get("%s_tau%s" % (quantity, tau), {})
         if co.get("a2") is not None and co.get("a4") is not None:
-            rows.append(1 + co["a2"] * p2 + co["a4"] * p4)
+            rows.append(harmonics.shape(co["a2"], co["a4"], c))
     return np.array(rows, float).reshape(len(rows), theta.size)
 
 
@@ -107,12 +105,12 @@ def _polar_figure(main, out, suffix):
     return [path]
 
 
-def ensemble_figures(recs, out, runs_dir, claim_sets=()):
+def ensemble_figures(recs, out, runs_dir, sets):
+    """sets: [(file-name suffix, {mu: series})], the main series first (report.claim_sets)."""
     os.makedirs(out, exist_ok=True)
     written = []
-    sets = [("", dict(MAIN))] + [("-" + cs["name"], dict(dict(MAIN), **cs["series"])) for cs in claim_sets]
     for suffix, names in sets:
-        main = [(mu, names[mu], recs[names[mu]]) for mu, _ in MAIN if recs.get(names[mu])]
+        main = [(mu, names[mu], recs[names[mu]]) for mu in COLORS if recs.get(names[mu])]
         if main:
             written += _curve_figures(main, out, suffix) + _polar_figure(main, out, suffix)
     if recs.get("mu0.1"):
