@@ -12,7 +12,9 @@
 
 namespace pardem::contact {
 
-constexpr int kBatch = 64;
+// Lanes per batch: 32 measured 1.7 % faster pair time than 64 (and 48) with the staged law, 16
+// and 128 slower (docs/performance.md, issue 15 row (k)).
+constexpr int kBatch = 32;
 
 struct BatchIn {
   alignas(64) double d[3][kBatch];  // branch vector x_i - x_j
@@ -30,6 +32,9 @@ struct BatchOut {
   alignas(64) double n[3][kBatch], ft[3][kBatch];
   alignas(64) double fn[kBatch], delta[kBatch];
   alignas(64) std::int64_t sliding[kBatch];
+  // Between the stages of a tangential law (run_batch):
+  alignas(64) double vt_p[3][kBatch];
+  alignas(64) double proj[3][kBatch], scale[kBatch], xi2[kBatch], factor[kBatch];
 };
 
 // (Written out member by member: through a helper taking a reference to the array, GCC 12 does
@@ -84,17 +89,95 @@ __attribute__((always_inline)) inline void store_lane(const ContactOut& o, int l
   }
 }
 
+// A lane's normal part, kept in the batch's outputs between a law's stages.
+__attribute__((always_inline)) inline void store_normal(const NormalPart& q, int l, BatchOut& out) {
+  out.n[0][l] = q.n.x;
+  out.n[1][l] = q.n.y;
+  out.n[2][l] = q.n.z;
+  out.delta[l] = q.delta;
+  out.fn[l] = q.fn;
+}
+__attribute__((always_inline)) inline NormalPart load_normal(const BatchOut& out, int l) {
+  NormalPart q;
+  q.n = L3{out.n[0][l], out.n[1][l], out.n[2][l]};
+  q.delta = out.delta[l];
+  q.fn = out.fn[l];
+  return q;
+}
+
+__attribute__((always_inline)) inline void store_rotation(const Rotation& rot, int l, BatchOut& out) {
+  out.proj[0][l] = rot.proj.x;
+  out.proj[1][l] = rot.proj.y;
+  out.proj[2][l] = rot.proj.z;
+  out.scale[l] = rot.scale;
+  out.xi2[l] = rot.xi2;
+}
+__attribute__((always_inline)) inline Rotation load_rotation(const BatchOut& out, int l) {
+  Rotation rot;
+  rot.proj = L3{out.proj[0][l], out.proj[1][l], out.proj[2][l]};
+  rot.scale = out.scale[l];
+  rot.xi2 = out.xi2[l];
+  return rot;
+}
+// (The grown spring replaces the old one in the inputs: the old one is not read again.)
+__attribute__((always_inline)) inline void store_spring(const SpringPart& sp, int l, BatchIn& in, BatchOut& out) {
+  in.xi[0][l] = sp.xi.x;
+  in.xi[1][l] = sp.xi.y;
+  in.xi[2][l] = sp.xi.z;
+  out.ft[0][l] = sp.ft.x;
+  out.ft[1][l] = sp.ft.y;
+  out.ft[2][l] = sp.ft.z;
+  out.vt_p[0][l] = sp.vt_p.x;
+  out.vt_p[1][l] = sp.vt_p.y;
+  out.vt_p[2][l] = sp.vt_p.z;
+}
+__attribute__((always_inline)) inline SpringPart load_spring(const BatchIn& in, const BatchOut& out, int l) {
+  SpringPart sp;
+  sp.xi = L3{in.xi[0][l], in.xi[1][l], in.xi[2][l]};
+  sp.ft = L3{out.ft[0][l], out.ft[1][l], out.ft[2][l]};
+  sp.vt_p = L3{out.vt_p[0][l], out.vt_p[1][l], out.vt_p[2][l]};
+  return sp;
+}
+
 // The law is copied into a local (its parameters become registers: a load through the reference
 // may not be speculated, and the branch around it would keep the loop scalar). `GCC ivdep`, not
 // `omp simd`: omp simd privatises the lane's structs into per-lane arrays, which stops the loop
 // from vectorising ("more than one data ref in stmt").
+//
+// A tangential law runs as its five stages (normal part, rotation of the spring, its growth and
+// force, the Coulomb limit, the limited force and torques), each over the whole batch, passing
+// their results through the batch's arrays. In one loop a lane's chain of dependent square roots
+// and divisions was longer than the CPU's out-of-order window could overlap with the next lanes'
+// work (llvm-mca, znver2: half the cycles waited on register dependencies); the stages are short
+// loops whose iterations overlap: law_speed 13.7 -> 9.5 ns per contact on the AVX2 guest
+// (docs/performance.md, issue 15 row (k)). The same operations on the same values: the bits of
+// one call of the law (tests/contact/test_batch.cpp). Every stage's loop must vectorise (GCC's
+// -fopt-info-vec says so): a bool in a stage's result, for one, keeps it scalar.
 template <class Law>
 void run_batch(const Law& law_in, int count, BatchIn& in, BatchOut& out) {
   const Law law = law_in;
+  if constexpr (Law::kTangential) {
 #pragma GCC ivdep
-  for (int l = 0; l < count; ++l) {
-    const ContactOut o = law(load_lane<Law::kTangential>(in, l));
-    store_lane<Law::kTangential>(o, l, in, out);
+    for (int l = 0; l < count; ++l) store_normal(law.normal(load_lane<false>(in, l)), l, out);
+#pragma GCC ivdep
+    for (int l = 0; l < count; ++l) store_rotation(law.rotate(load_lane<true>(in, l), load_normal(out, l)), l, out);
+#pragma GCC ivdep
+    for (int l = 0; l < count; ++l)
+      store_spring(law.spring(load_lane<true>(in, l), load_normal(out, l), load_rotation(out, l)), l, in, out);
+#pragma GCC ivdep
+    for (int l = 0; l < count; ++l) {
+      const Coulomb k = law.coulomb(out.fn[l], L3{out.ft[0][l], out.ft[1][l], out.ft[2][l]});
+      out.factor[l] = k.factor;
+      out.sliding[l] = k.slide;
+    }
+#pragma GCC ivdep
+    for (int l = 0; l < count; ++l) {
+      const Coulomb k{out.factor[l], out.sliding[l]};
+      store_lane<true>(law.limit(load_lane<false>(in, l), load_normal(out, l), load_spring(in, out, l), k), l, in, out);
+    }
+  } else {
+#pragma GCC ivdep
+    for (int l = 0; l < count; ++l) store_lane<false>(law(load_lane<false>(in, l)), l, in, out);
   }
 }
 

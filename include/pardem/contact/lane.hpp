@@ -5,6 +5,7 @@
 // as (x + y) + z), and the build never contracts into FMAs (-ffp-contract=off), so a contact's
 // bits are the same in a vector lane and in a scalar call.
 #include <cmath>
+#include <cstdint>
 
 namespace pardem::contact {
 
@@ -41,6 +42,25 @@ struct ContactOut {
   L3 f, ti, tj, n, ft, xi;
   double fn, delta;
   bool sliding;
+};
+
+// What a law's stages pass on (contact/batch.hpp runs them one after another over a batch).
+struct NormalPart {
+  L3 n;             // unit normal from j to i
+  double delta, fn;  // overlap, normal force
+};
+struct Rotation {
+  L3 proj;       // the old spring projected into the tangent plane
+  double scale;  // the factor that restores its length
+  double xi2;    // its old length squared
+};
+struct SpringPart {
+  L3 xi, ft;  // the grown spring and its force before the Coulomb limit
+  L3 vt_p;    // the predicted tangential velocity of the contact point
+};
+struct Coulomb {
+  double factor;       // of the tangential force: 1, or the limit over its length when sliding
+  std::int64_t slide;  // 1 when sliding (not a bool: GCC 12 does not vectorise a loop over bools)
 };
 
 }  // namespace pardem::contact

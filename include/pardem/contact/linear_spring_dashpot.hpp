@@ -55,74 +55,122 @@ struct LinearSpringDashpot {
   LinearSpringDashpot(const LawParams& params, double step)
       : p(params), dt(step), inv_kt(params.kt > 0.0 ? 1.0 / params.kt : 0.0) {}
 
+  // The law in stages: normal -> rotate -> spring -> coulomb -> limit. One contact: operator()
+  // calls them in turn; run_batch runs each over the whole batch, so that the lanes' dependent
+  // roots and divisions overlap (contact/batch.hpp).
   __attribute__((always_inline)) inline ContactOut operator()(const ContactIn& c) const {
-    ContactOut o;
-    const double r = std::sqrt(c.r2);
-    const L3 n = c.d * (1.0 / r);
-    const double delta = (c.ai + c.aj) - r;
-    double fn = p.kn * delta;
-    if constexpr (Damping) fn = fn - p.gamma_n * dot(c.dvp, n);
-    o.n = n;
-    o.fn = fn;
-    o.delta = delta;
-    o.f = fn * n;
+    const NormalPart q = normal(c);
     if constexpr (Friction) {
-      tangential(c, n, delta, fn, o);
+      return limit(c, q, spring(c, q));
     } else {
+      ContactOut o;
+      o.n = q.n;
+      o.fn = q.fn;
+      o.delta = q.delta;
+      o.f = q.fn * q.n;
       o.ft = {0.0, 0.0, 0.0};
       o.xi = c.xi;
       o.ti = o.tj = o.ft;
       o.sliding = true;
+      return o;
     }
-    return o;
   }
 
- private:
-  __attribute__((always_inline)) inline void tangential(const ContactIn& c, L3 n, double delta, double fn,
-                                                        ContactOut& o) const {
+  // The normal, the overlap and the normal force.
+  __attribute__((always_inline)) inline NormalPart normal(const ContactIn& c) const {
+    NormalPart q;
+    const double r = std::sqrt(c.r2);
+    q.n = c.d * (1.0 / r);
+    q.delta = (c.ai + c.aj) - r;
+    q.fn = p.kn * q.delta;
+    if constexpr (Damping) q.fn = q.fn - p.gamma_n * dot(c.dvp, q.n);
+    return q;
+  }
+
+  // The tangential stages (friction only). The spring rotated into the tangent plane and grown,
+  // and its force before the Coulomb limit:
+  __attribute__((always_inline)) inline SpringPart spring(const ContactIn& c, const NormalPart& q) const {
+    return spring(c, q, rotate(c, q));
+  }
+  // The old spring into the current tangent plane, its length restored when the
+  // projection shortened it by more than 5e-13 (relative): below that the rescale would change
+  // nothing that matters.
+  __attribute__((always_inline)) inline Rotation rotate(const ContactIn& c, const NormalPart& q) const {
+    Rotation rot;
+    const double ndx = dot(q.n, c.xi);
+    rot.xi2 = dot(c.xi, c.xi);
+    rot.proj = c.xi - q.n * ndx;
+    const double pp = dot(rot.proj, rot.proj);
+    const bool rescale = (ndx != 0.0) & (ndx * ndx > 1e-12 * rot.xi2);
+    const double root = std::sqrt(rot.xi2 / (pp > 0.0 ? pp : 1.0));
+    rot.scale = rescale ? (pp > 0.0 ? root : 0.0) : 1.0;
+    return rot;
+  }
+  // The spring grown by the tangential motion, and its force before the Coulomb limit.
+  __attribute__((always_inline)) inline SpringPart spring(const ContactIn& c, const NormalPart& q,
+                                                          const Rotation& rot) const {
+    const L3 n = q.n;
+    const double delta = q.delta;
     const double li = c.ai - 0.5 * delta, lj = c.aj - 0.5 * delta;  // shortened lever arms
     // Half-step tangential velocity of the contact point.
     const L3 vc_h = c.dvh + cross(n, li * c.whi + lj * c.whj);
     const L3 vt_h = vc_h - n * dot(n, vc_h);
-    // The spring into the current tangent plane, its length restored when the projection
-    // shortened it by more than 5e-13 (relative): below that the rescale would change nothing
-    // that matters.
-    const double ndx = dot(n, c.xi);
-    const double xi2 = dot(c.xi, c.xi);
-    const L3 proj = c.xi - n * ndx;
-    const double pp = dot(proj, proj);
-    const bool rescale = (ndx != 0.0) & (ndx * ndx > 1e-12 * xi2);
-    const double root = std::sqrt(xi2 / (pp > 0.0 ? pp : 1.0));
-    const double scale = rescale ? (pp > 0.0 ? root : 0.0) : 1.0;
-    const double step = spring_step(delta, -dot(c.dvh, n), dt, xi2);
-    const L3 xi = proj * scale + vt_h * step;
-    L3 ft = -p.kt * xi;
-    L3 vt_p{0.0, 0.0, 0.0};
+    const double step = spring_step(delta, -dot(c.dvh, n), dt, rot.xi2);
+    SpringPart s;
+    s.xi = rot.proj * rot.scale + vt_h * step;
+    s.ft = -p.kt * s.xi;
+    s.vt_p = L3{0.0, 0.0, 0.0};
     if constexpr (Damping) {
       const L3 vc_p = c.dvp + cross(n, li * c.wpi + lj * c.wpj);
-      vt_p = vc_p - n * dot(n, vc_p);
-      ft = ft - p.gamma_t * vt_p;
+      s.vt_p = vc_p - n * dot(n, vc_p);
+      s.ft = s.ft - p.gamma_t * s.vt_p;
     }
+    return s;
+  }
+
+  // The Coulomb limit: whether the contact slides, and the factor of its tangential force.
+  __attribute__((always_inline)) inline Coulomb coulomb(double fn, L3 ft) const {
+    Coulomb k;
     const double limit = p.mu * (fn > 0.0 ? fn : 0.0);
     const double ft2 = dot(ft, ft);
     const bool slide = ft2 > limit * limit;
     const double shrink = limit / std::sqrt(slide ? ft2 : 1.0);  // (ft2 > 0 whenever slide)
-    const L3 ft_lim = ft * (slide ? shrink : 1.0);
+    k.factor = slide ? shrink : 1.0;
+    k.slide = slide ? 1 : 0;
+    return k;
+  }
+  __attribute__((always_inline)) inline ContactOut limit(const ContactIn& c, const NormalPart& q,
+                                                         const SpringPart& s) const {
+    return limit(c, q, s, coulomb(q.fn, s.ft));
+  }
+  // The limited force, the spring and the torques (reads of c only the radii).
+  __attribute__((always_inline)) inline ContactOut limit(const ContactIn& c, const NormalPart& q, const SpringPart& s,
+                                                         const Coulomb& k) const {
+    ContactOut o;
+    const L3 n = q.n;
+    const double fn = q.fn;
+    const double li = c.ai - 0.5 * q.delta, lj = c.aj - 0.5 * q.delta;
+    o.n = n;
+    o.fn = fn;
+    o.delta = q.delta;
+    const bool slide = k.slide != 0;
+    const L3 ft_lim = s.ft * k.factor;
     // A sliding spring becomes the one that gives exactly the limited force,
     // -kt xi - gamma_t v_t = f_t (times 1/kt, not divided); without a spring (kt = 0) it is zero.
     L3 xi_lim;
     if constexpr (Damping)
-      xi_lim = -(ft_lim + p.gamma_t * vt_p) * inv_kt;
+      xi_lim = -(ft_lim + p.gamma_t * s.vt_p) * inv_kt;
     else
       xi_lim = -ft_lim * inv_kt;
     const L3 zero{0.0, 0.0, 0.0};
-    o.xi = select(slide & (p.kt > 0.0), xi_lim, select(slide, zero, xi));  // (& not &&: no branch)
+    o.xi = select(slide & (p.kt > 0.0), xi_lim, select(slide, zero, s.xi));  // (& not &&: no branch)
     o.ft = ft_lim;
     o.sliding = slide;
-    o.f = o.f + ft_lim;
+    o.f = fn * n + ft_lim;
     const L3 nxft = cross(n, ft_lim);
     o.ti = -li * nxft;
     o.tj = -lj * nxft;
+    return o;
   }
 };
 
