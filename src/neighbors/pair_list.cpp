@@ -28,6 +28,26 @@ int adjacent_cell(int c, int d, int n, bool periodic) {
   return x;
 }
 
+// The cell members' keys, positions and radii, copied into cell order: a cell's candidates are
+// then read from consecutive memory, not from wherever their indices point (-4 % rebuild time;
+// with a row's three cells scanned as one range, -16 %: docs/performance.md, issue 15).
+struct CellOrdered {
+  std::vector<std::uint64_t> key;
+  std::vector<FixedPos> pos;
+  std::vector<double> radius;
+};
+CellOrdered cell_ordered(const ParticleStore& s, const CellGrid& g) {
+  const size_t nm = g.members.size();
+  CellOrdered c{std::vector<std::uint64_t>(nm), std::vector<FixedPos>(nm), std::vector<double>(nm)};
+  for (size_t m = 0; m < nm; ++m) {
+    const Index j = g.members[m];
+    c.key[m] = s.key[j];
+    c.pos[m] = s.pos[j];
+    c.radius[m] = s.radius[j];
+  }
+  return c;
+}
+
 }  // namespace
 
 void build_pair_list(const ParticleStore& s, const Box& box, const CellGrid& g, double skin,
@@ -37,7 +57,6 @@ void build_pair_list(const ParticleStore& s, const Box& box, const CellGrid& g, 
   std::vector<Index> order(static_cast<size_t>(n));
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](Index x, Index y) { return s.key[x] < s.key[y]; });
-
   // Each particle's records as the lower id (a), found once; a pair's lookup is then a scan of
   // the few records of its lower id, not a binary search per pair.
   std::vector<std::pair<size_t, size_t>> range(static_cast<size_t>(n));
@@ -51,6 +70,9 @@ void build_pair_list(const ParticleStore& s, const Box& box, const CellGrid& g, 
     return nullptr;
   };
 
+  const CellOrdered cells = cell_ordered(s, g);
+  const std::uint64_t* ckey = cells.key.data();
+  const FixedPos* cpos = cells.pos.data();
   std::vector<Index> partners;
   std::int64_t candidates = 0;
   for (Index i : order) {
@@ -61,24 +83,31 @@ void build_pair_list(const ParticleStore& s, const Box& box, const CellGrid& g, 
     const bool owned_i = s.owned(i);
     const FixedPos& pi = s.pos[i];
     const double ri = s.radius[i] + skin;
+    // Members [m0, m1) of the cell-ordered copies as i's candidates.
+    auto scan = [&](Index m0, Index m1) {
+      for (Index m = m0; m < m1; ++m) {
+        if (ckey[m] <= ki) continue;  // each pair once, from its lower key
+        const Index j = g.members[m];
+        if (!owned_i && !s.owned(j)) continue;
+        ++candidates;
+        const double cut = ri + cells.radius[m];
+        if (box.separation(pi, cpos[m]).squaredNorm() < cut * cut) partners.push_back(j);
+      }
+    };
     for (int dz = -1; dz <= 1; ++dz) {
       const int z = adjacent_cell(l[2], dz, g.nlocal[2], g.periodic[2]);
       if (z < 0) continue;
       for (int dy = -1; dy <= 1; ++dy) {
         const int y = adjacent_cell(l[1], dy, g.nlocal[1], g.periodic[1]);
         if (y < 0) continue;
+        const int row = g.nlocal[0] * (y + g.nlocal[1] * z);
+        if (l[0] >= 1 && l[0] + 1 < g.nlocal[0]) {  // the row's three cells, not wrapped: consecutive members
+          scan(g.cell_begin[row + l[0] - 1], g.cell_begin[row + l[0] + 2]);
+          continue;
+        }
         for (int dx = -1; dx <= 1; ++dx) {
           const int x = adjacent_cell(l[0], dx, g.nlocal[0], g.periodic[0]);
-          if (x < 0) continue;
-          const int cell = x + g.nlocal[0] * (y + g.nlocal[1] * z);
-          for (Index m = g.cell_begin[cell]; m < g.cell_begin[cell + 1]; ++m) {
-            const Index j = g.members[m];
-            if (s.key[j] <= ki) continue;  // each pair once, from its lower key
-            if (!owned_i && !s.owned(j)) continue;
-            ++candidates;
-            const double cut = ri + s.radius[j];
-            if (box.separation(pi, s.pos[j]).squaredNorm() < cut * cut) partners.push_back(j);
-          }
+          if (x >= 0) scan(g.cell_begin[row + x], g.cell_begin[row + x + 1]);
         }
       }
     }

@@ -21,11 +21,7 @@ struct HistoryRecord {
 inline bool history_less(const HistoryRecord& x, const HistoryRecord& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; }
 
 // Sorts by (a, b) and drops duplicates (copies of one pair held by two ranks are identical).
-inline void sort_unique(std::vector<HistoryRecord>& r) {
-  std::sort(r.begin(), r.end(), history_less);
-  r.erase(std::unique(r.begin(), r.end(),
-                      [](const HistoryRecord& x, const HistoryRecord& y) { return x.a == y.a && x.b == y.b; }),
-          r.end());
-}
+// Every rebuild does this (src/particles/history_record.cpp: a radix sort).
+void sort_unique(std::vector<HistoryRecord>& r);
 
 }  // namespace pardem

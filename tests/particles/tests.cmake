@@ -1,0 +1,1 @@
+pardem_add_test(test_history SOURCES particles/test_history.cpp NP 1)
