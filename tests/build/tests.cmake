@@ -35,3 +35,8 @@ set_tests_properties(module_table PROPERTIES TIMEOUT 60)
 # No file in src/ or include/ over 400 lines and no function over 80 (tools/check-sizes).
 add_test(NAME code_sizes COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/build/test_sizes.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(code_sizes PROPERTIES TIMEOUT 60)
+
+# The contact law's batch loops run on SIMD lanes (compiled with the build's flags, GCC's report).
+add_test(NAME law_vectorised COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/build/test_vectorised.py
+         ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(law_vectorised PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)

@@ -151,8 +151,8 @@ __attribute__((always_inline)) inline SpringPart load_spring(const BatchIn& in, 
 // work (llvm-mca, znver2: half the cycles waited on register dependencies); the stages are short
 // loops whose iterations overlap: law_speed 13.7 -> 9.5 ns per contact on the AVX2 guest
 // (docs/performance.md, issue 15 row (k)). The same operations on the same values: the bits of
-// one call of the law (tests/contact/test_batch.cpp). Every stage's loop must vectorise (GCC's
-// -fopt-info-vec says so): a bool in a stage's result, for one, keeps it scalar.
+// one call of the law (tests/contact/test_batch.cpp). Every stage's loop must vectorise: a bool in a
+// stage's result, for one, keeps it scalar (tests/build/test_vectorised.py asks GCC).
 template <class Law>
 void run_batch(const Law& law_in, int count, BatchIn& in, BatchOut& out) {
   const Law law = law_in;
