@@ -4,7 +4,8 @@
 (src/forces/forces.cpp) is compiled with the build's own flags. The staged law is fast only while
 every stage runs on SIMD lanes, and a small change (a bool in a stage's result, for one) makes GCC 12
 leave a stage scalar without a warning: -6 % pair time, measured (docs/performance.md, issue 15).
-Skipped (exit 77) for a compiler other than GCC.
+It needs GCC's vectoriser report: with another compiler it fails and says so (tools/install-deps
+installs GCC with build-essential).
 usage: test_vectorised.py SOURCE_DIR BINARY_DIR"""
 import json
 import os
@@ -23,8 +24,8 @@ if os.path.basename(cmd[0]) == "ccache":
     cmd = cmd[1:]
 macros = subprocess.run([cmd[0], "-dM", "-E", "-x", "c++", "/dev/null"], capture_output=True, text=True).stdout
 if "#define __GNUC__" not in macros or "__clang__" in macros:
-    print("not GCC: skipped")
-    sys.exit(77)
+    sys.exit("%s is not GCC: this check reads GCC's -fopt-info-vec report; configure with g++ "
+             "(build-essential, installed by tools/install-deps)" % cmd[0])
 
 # The loops of run_batch: the line after each `#pragma GCC ivdep` in batch.hpp.
 lines = open(batch).read().split("\n")

@@ -39,4 +39,4 @@ set_tests_properties(code_sizes PROPERTIES TIMEOUT 60)
 # The contact law's batch loops run on SIMD lanes (compiled with the build's flags, GCC's report).
 add_test(NAME law_vectorised COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/build/test_vectorised.py
          ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
-set_tests_properties(law_vectorised PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+set_tests_properties(law_vectorised PROPERTIES TIMEOUT 300)
