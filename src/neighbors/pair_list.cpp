@@ -28,24 +28,114 @@ int adjacent_cell(int c, int d, int n, bool periodic) {
   return x;
 }
 
-// The cell members' keys, positions and radii, copied into cell order: a cell's candidates are
-// then read from consecutive memory, not from wherever their indices point (-4 % rebuild time;
-// with a row's three cells scanned as one range, -16 %: docs/performance.md, issue 15).
+// What the candidate loop reads of each cell member, copied into cell order so that a cell's
+// members are consecutive memory (-4 % rebuild time; with a row's three cells scanned as one
+// range, -16 %: docs/performance.md, issue 15): position, radius, radius + skin, the member's
+// place in key order, and whether it is owned.
 struct CellOrdered {
-  std::vector<std::uint64_t> key;
   std::vector<FixedPos> pos;
-  std::vector<double> radius;
+  std::vector<double> radius, reach;
+  std::vector<std::uint32_t> place;
+  std::vector<std::uint8_t> owned;
 };
-CellOrdered cell_ordered(const ParticleStore& s, const CellGrid& g) {
+CellOrdered cell_ordered(const ParticleStore& s, const CellGrid& g, const std::vector<std::uint32_t>& place,
+                         double skin) {
   const size_t nm = g.members.size();
-  CellOrdered c{std::vector<std::uint64_t>(nm), std::vector<FixedPos>(nm), std::vector<double>(nm)};
+  CellOrdered c{std::vector<FixedPos>(nm), std::vector<double>(nm), std::vector<double>(nm),
+                std::vector<std::uint32_t>(nm), std::vector<std::uint8_t>(nm)};
   for (size_t m = 0; m < nm; ++m) {
     const Index j = g.members[m];
-    c.key[m] = s.key[j];
     c.pos[m] = s.pos[j];
     c.radius[m] = s.radius[j];
+    c.reach[m] = s.radius[j] + skin;
+    c.place[m] = place[static_cast<size_t>(j)];
+    c.owned[m] = s.owned(j) ? 1 : 0;
   }
   return c;
+}
+
+// Sorts 64-bit keys by an LSD radix sort of 16-bit digits (stable), skipping the digits that
+// are the same for every key (the high digits of small places).
+void radix_sort(std::vector<std::uint64_t>& x) {
+  std::vector<std::uint64_t> y(x.size());
+  std::vector<size_t> start(65537);
+  for (int shift = 0; shift < 64; shift += 16) {
+    std::fill(start.begin(), start.end(), 0);
+    for (std::uint64_t v : x) ++start[(v >> shift & 0xFFFF) + 1];
+    if (std::find(start.begin() + 1, start.end(), x.size()) != start.end()) continue;  // one digit
+    for (size_t d = 1; d < start.size(); ++d) start[d] += start[d - 1];
+    for (std::uint64_t v : x) y[start[v >> shift & 0xFFFF]++] = v;
+    x.swap(y);
+  }
+}
+
+// The pairs of touching-range candidates as (place of the lower key) << 32 | (place of the
+// higher), over half of each member's 27-cell neighbourhood: the rest of its own cell, the next
+// cell along x, the row above it (y + 1) and the nine cells of the layer above (z + 1). Every
+// pair of adjacent cells is then visited once (the offsets d and -d are distinct cells on a grid
+// of at least 3 cells per axis), with no key comparison per member. The cut is that of the lower
+// key's side, (a_lo + skin) + a_hi, whichever member found the pair: the same pairs as a scan of
+// all 27 cells from the lower key.
+std::vector<std::uint64_t> candidate_pairs(const CellGrid& g, const CellOrdered& c, const Box& box,
+                                           std::int64_t& candidates) {
+  std::vector<std::uint64_t> pairs;
+  const FixedPos* __restrict pos = c.pos.data();
+  const double* __restrict radius = c.radius.data();
+  const double* __restrict reach = c.reach.data();
+  const std::uint32_t* __restrict place = c.place.data();
+  const std::uint8_t* __restrict owned = c.owned.data();
+  const int nx = g.nlocal[0], ny = g.nlocal[1], nz = g.nlocal[2];
+  std::int64_t tested = 0;
+  // Members [m0, m1) as partners of member mi.
+  auto scan = [&](Index mi, Index m0, Index m1) {
+    const FixedPos pi = pos[mi];
+    const std::uint32_t qi = place[mi];
+    const bool owned_i = owned[mi] != 0;
+    tested += m1 - m0;
+    for (Index m = m0; m < m1; ++m) {
+      if (!owned_i && !owned[m]) continue;  // ghost-ghost pairs belong to other ranks
+      const bool i_lower = qi < place[m];
+      const double cut = i_lower ? reach[mi] + radius[m] : reach[m] + radius[mi];
+      if (box.separation(pi, pos[m]).squaredNorm() < cut * cut) {
+        const std::uint64_t lo = i_lower ? qi : place[m], hi = i_lower ? place[m] : qi;
+        pairs.push_back(lo << 32 | hi);
+      }
+    }
+  };
+  // Cells (x - 1 .. x + 1, y, z) of member mi, each once even where the row wraps.
+  auto scan_row = [&](Index mi, int x, int y, int z) {
+    if (y < 0 || z < 0) return;
+    const int row = nx * (y + ny * z);
+    if (x >= 1 && x + 1 < nx) {  // the row's three cells, not wrapped: consecutive members
+      scan(mi, g.cell_begin[row + x - 1], g.cell_begin[row + x + 2]);
+      return;
+    }
+    for (int dx = -1; dx <= 1; ++dx) {
+      const int cx = adjacent_cell(x, dx, nx, g.periodic[0]);
+      if (cx >= 0) scan(mi, g.cell_begin[row + cx], g.cell_begin[row + cx + 1]);
+    }
+  };
+  for (int z = 0; z < nz; ++z)
+    for (int y = 0; y < ny; ++y)
+      for (int x = 0; x < nx; ++x) {
+        const int cell = x + nx * (y + ny * z);
+        const int xn = adjacent_cell(x, 1, nx, g.periodic[0]);
+        const int yn = adjacent_cell(y, 1, ny, g.periodic[1]);
+        const int zn = adjacent_cell(z, 1, nz, g.periodic[2]);
+        const int row = nx * (y + ny * z);
+        for (Index mi = g.cell_begin[cell]; mi < g.cell_begin[cell + 1]; ++mi) {
+          if (xn == x + 1)  // the rest of the cell and the next one: consecutive members
+            scan(mi, mi + 1, g.cell_begin[cell + 2]);
+          else {
+            scan(mi, mi + 1, g.cell_begin[cell + 1]);
+            if (xn >= 0) scan(mi, g.cell_begin[row + xn], g.cell_begin[row + xn + 1]);
+          }
+          scan_row(mi, x, yn, z);
+          for (int dy = -1; dy <= 1; ++dy) scan_row(mi, x, adjacent_cell(y, dy, ny, g.periodic[1]), zn);
+        }
+      }
+  candidates = tested;
+  return pairs;
 }
 
 }  // namespace
@@ -57,6 +147,8 @@ void build_pair_list(const ParticleStore& s, const Box& box, const CellGrid& g, 
   std::vector<Index> order(static_cast<size_t>(n));
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](Index x, Index y) { return s.key[x] < s.key[y]; });
+  std::vector<std::uint32_t> place(static_cast<size_t>(n));
+  for (size_t q = 0; q < order.size(); ++q) place[static_cast<size_t>(order[q])] = static_cast<std::uint32_t>(q);
   // Each particle's records as the lower id (a), found once; a pair's lookup is then a scan of
   // the few records of its lower id, not a binary search per pair.
   std::vector<std::pair<size_t, size_t>> range(static_cast<size_t>(n));
@@ -70,60 +162,21 @@ void build_pair_list(const ParticleStore& s, const Box& box, const CellGrid& g, 
     return nullptr;
   };
 
-  const CellOrdered cells = cell_ordered(s, g);
-  const std::uint64_t* ckey = cells.key.data();
-  const FixedPos* cpos = cells.pos.data();
-  std::vector<Index> partners;
+  // The pairs in canonical order: by the lower key's place, then the higher's.
   std::int64_t candidates = 0;
-  for (Index i : order) {
-    const int c = g.local_cell(s.pos[i]);
-    int l[3] = {c % g.nlocal[0], (c / g.nlocal[0]) % g.nlocal[1], c / (g.nlocal[0] * g.nlocal[1])};
-    partners.clear();
-    const std::uint64_t ki = s.key[i];
-    const bool owned_i = s.owned(i);
-    const FixedPos& pi = s.pos[i];
-    const double ri = s.radius[i] + skin;
-    // Members [m0, m1) of the cell-ordered copies as i's candidates.
-    auto scan = [&](Index m0, Index m1) {
-      for (Index m = m0; m < m1; ++m) {
-        if (ckey[m] <= ki) continue;  // each pair once, from its lower key
-        const Index j = g.members[m];
-        if (!owned_i && !s.owned(j)) continue;
-        ++candidates;
-        const double cut = ri + cells.radius[m];
-        if (box.separation(pi, cpos[m]).squaredNorm() < cut * cut) partners.push_back(j);
-      }
-    };
-    for (int dz = -1; dz <= 1; ++dz) {
-      const int z = adjacent_cell(l[2], dz, g.nlocal[2], g.periodic[2]);
-      if (z < 0) continue;
-      for (int dy = -1; dy <= 1; ++dy) {
-        const int y = adjacent_cell(l[1], dy, g.nlocal[1], g.periodic[1]);
-        if (y < 0) continue;
-        const int row = g.nlocal[0] * (y + g.nlocal[1] * z);
-        if (l[0] >= 1 && l[0] + 1 < g.nlocal[0]) {  // the row's three cells, not wrapped: consecutive members
-          scan(g.cell_begin[row + l[0] - 1], g.cell_begin[row + l[0] + 2]);
-          continue;
-        }
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int x = adjacent_cell(l[0], dx, g.nlocal[0], g.periodic[0]);
-          if (x >= 0) scan(g.cell_begin[row + x], g.cell_begin[row + x + 1]);
-        }
-      }
-    }
-    std::sort(partners.begin(), partners.end(), [&](Index x, Index y) { return s.key[x] < s.key[y]; });
-    for (Index j : partners) {
-      list.lo.push_back(i);
-      list.hi.push_back(j);
-      const GlobalId gi = s.gid[i], gj = s.gid[j];
-      const HistoryRecord* r = lookup(i, j);
-      if (r) {
-        list.xi.push_back(gi < gj ? r->xi : Vec3(-r->xi));
-        list.state.push_back(r->state);
-      } else {
-        list.xi.push_back(Vec3::Zero());
-        list.state.push_back(0);
-      }
+  std::vector<std::uint64_t> pairs = candidate_pairs(g, cell_ordered(s, g, place, skin), box, candidates);
+  radix_sort(pairs);
+  for (std::uint64_t p : pairs) {
+    const Index i = order[p >> 32], j = order[p & 0xFFFFFFFFu];
+    list.lo.push_back(i);
+    list.hi.push_back(j);
+    const HistoryRecord* r = lookup(i, j);
+    if (r) {
+      list.xi.push_back(s.gid[i] < s.gid[j] ? r->xi : Vec3(-r->xi));
+      list.state.push_back(r->state);
+    } else {
+      list.xi.push_back(Vec3::Zero());
+      list.state.push_back(0);
     }
   }
   stats.pairs = static_cast<std::int64_t>(list.size());

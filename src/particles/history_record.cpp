@@ -1,5 +1,6 @@
 #include "pardem/particles/history_record.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 
@@ -8,7 +9,8 @@ namespace pardem {
 namespace {
 
 // The records' (a, b) as one 64-bit key, with each record's place: sorted by an LSD radix sort
-// (4 passes of 16 bits; stable), then the records gathered in that order. The pair (a, b) is
+// (4 passes of 16 bits, stable; a pass whose digit is the same for every record is skipped: the
+// high digits of ids below 65536), then the records gathered in that order. The pair (a, b) is
 // unique but for identical duplicates, so the order is the one std::sort with history_less gives.
 // Measured at a rebuild of the N = 9261 bench job (~40000 records): 2.6 -> ~1 ms per sort
 // (docs/performance.md, issue 15).
@@ -24,6 +26,7 @@ void radix_sort(std::vector<HistoryRecord>& r) {
     const int shift = 16 * pass;
     std::vector<std::size_t> start(65537, 0);
     for (const Item& it : x) ++start[(it.key >> shift & 0xFFFF) + 1];
+    if (std::find(start.begin() + 1, start.end(), n) != start.end()) continue;  // one digit: stays in order
     for (size_t d = 1; d < start.size(); ++d) start[d] += start[d - 1];
     for (const Item& it : x) y[start[it.key >> shift & 0xFFFF]++] = it;
     x.swap(y);
