@@ -270,7 +270,8 @@ inline ContactSample lane_sample(const contact::BatchIn& in, const contact::Batc
 // Touching pairs are gathered into a batch (each 4 by transposes of their records), the law runs
 // over the batch on SIMD lanes (contact/batch.hpp), and the results are added to the particles in
 // list order (lane by lane, a 4-wide addition per vector), so every particle still sums its
-// contacts in the canonical order.
+// contacts in the canonical order. No vector gather instructions: this CPU's are slower than plain
+// loads (measured); the records of each 4 touching pairs are transposed into the batch instead.
 template <bool Friction, bool Damping, bool Record>
 void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::LawParams& law,
                const BackgroundDamping& bg, double dt, bool kick, ForceWorkspace& work,
@@ -292,6 +293,7 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::
   size_t slot[kBatch];
 
   int nb = 0;
+  bool check_worst = true;
   PackedSums<Friction>* __restrict acc = zeroed_sums<Friction>(static_cast<size_t>(s.size()), work.sums<Friction>());
   // Law on the batch's lanes, then the results to the particles in list order, lane by lane (a
   // particle may be in consecutive lanes), each as 4-wide additions (add_lane).
@@ -301,12 +303,13 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::
     if constexpr (Friction)
       for (int a = 0; a < 3; ++a) xi[3 * k + a] = in.xi[a][l];
     state[k] = kTouching | (out.sliding[l] ? kSliding : 0);
-    track_worst(out.delta[l], std::min(in.ai[l], in.aj[l]), s.gid[i], s.gid[j], worst, report);
+    if (check_worst) track_worst(out.delta[l], std::min(in.ai[l], in.aj[l]), s.gid[i], s.gid[j], worst, report);
     if constexpr (Record) samples->push_back(lane_sample(in, out, l, i, j, list.xi[k]));
   };
   auto flush = [&]() __attribute__((always_inline)) {
     touching += nb;
     contact::run_batch(kernel, nb, in, out);
+    check_worst = contact::may_exceed(worst, nb, in, out);
     int l = 0;
     for (; l + 4 <= nb; l += 4) {
       v4d vf[4], vti[4], vtj[4];
@@ -318,8 +321,6 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::
     nb = 0;
   };
 
-  // No vector gather instructions: this CPU's are slower than plain loads (measured); the records of
-  // each 4 touching pairs are transposed into the batch instead (gather_group).
   for (size_t k = 0; k < npairs; ++k) {
     const size_t i = static_cast<size_t>(lo[k]), j = static_cast<size_t>(hi[k]);
     prefetch_partner<Friction>(hi, k + kAhead, npairs, rec, acc);

@@ -6,6 +6,7 @@
 // scatter in list order, lane by lane, which keeps each particle's summation order canonical). A
 // new law is one new callable; this file does not change. tests/contact/test_batch.cpp checks
 // that a lane gives the bits of a scalar call.
+#include <algorithm>
 #include <cstdint>
 
 #include "pardem/contact/lane.hpp"
@@ -179,6 +180,17 @@ void run_batch(const Law& law_in, int count, BatchIn& in, BatchOut& out) {
 #pragma GCC ivdep
     for (int l = 0; l < count; ++l) store_lane<false>(law(load_lane<false>(in, l)), l, in, out);
   }
+}
+
+// Whether a lane of the batch may hold a new largest overlap ratio: the pair loop's test
+// !(delta <= worst * min(a_i, a_j)) with the ratio so far (true for NaN too), one vectorised pass
+// per batch; the in-order scatter then tracks the worst pair only in the rare batches that have
+// one (the same pair and ratio as a test per lane).
+inline bool may_exceed(double worst, int nb, const BatchIn& in, const BatchOut& out) {
+  std::int64_t any = 0;
+#pragma GCC ivdep
+  for (int l = 0; l < nb; ++l) any |= !(out.delta[l] <= worst * std::min(in.ai[l], in.aj[l])) ? 1 : 0;
+  return any != 0;
 }
 
 }  // namespace pardem::contact
