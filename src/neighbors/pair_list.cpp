@@ -7,17 +7,6 @@ namespace pardem {
 
 namespace {
 
-// The records whose lower id is `a`: [first, last) of the sorted history.
-std::pair<size_t, size_t> records_of(const std::vector<HistoryRecord>& h, GlobalId a) {
-  HistoryRecord probe;
-  probe.a = a;
-  probe.b = 0;
-  const auto first = std::lower_bound(h.begin(), h.end(), probe, history_less);
-  auto last = first;
-  while (last != h.end() && last->a == a) ++last;
-  return {static_cast<size_t>(first - h.begin()), static_cast<size_t>(last - h.begin())};
-}
-
 // Cell c + d (d in {-1, 0, 1}) along an axis of n cells: wrapped when periodic, -1 when outside. The
 // same cells as (c + d + n) % n, by comparisons: the 39 integer divisions per particle of % were
 // a visible part of the rebuild.
@@ -67,6 +56,32 @@ void radix_sort(std::vector<std::uint64_t>& x) {
     for (std::uint64_t v : x) y[start[v >> shift & 0xFFFF]++] = v;
     x.swap(y);
   }
+}
+
+// Each particle's records as the lower id a: [first, last) of the sorted history, found in one
+// walk of the history along the particles sorted by id (a binary search per particle was 9 % of
+// the rebuild at N = 9261).
+std::vector<std::pair<size_t, size_t>> records_by_particle(const ParticleStore& s,
+                                                           const std::vector<HistoryRecord>& history) {
+  const size_t n = static_cast<size_t>(s.size());
+  std::vector<std::uint64_t> by_id(n);
+  for (size_t i = 0; i < n; ++i) by_id[i] = static_cast<std::uint64_t>(s.gid[i]) << 32 | i;
+  radix_sort(by_id);
+  std::vector<std::pair<size_t, size_t>> range(n);
+  size_t h = 0, last = 0;
+  for (size_t q = 0; q < n; ++q) {
+    const GlobalId a = static_cast<GlobalId>(by_id[q] >> 32);
+    if (q > 0 && a == static_cast<GlobalId>(by_id[q - 1] >> 32)) {  // the same id twice: the same records
+      range[by_id[q] & 0xFFFFFFFFu] = range[by_id[q - 1] & 0xFFFFFFFFu];
+      continue;
+    }
+    while (h < history.size() && history[h].a < a) ++h;
+    last = h;
+    while (last < history.size() && history[last].a == a) ++last;
+    range[by_id[q] & 0xFFFFFFFFu] = {h, last};
+    h = last;
+  }
+  return range;
 }
 
 // The pairs of touching-range candidates as (place of the lower key) << 32 | (place of the
@@ -149,10 +164,8 @@ void build_pair_list(const ParticleStore& s, const Box& box, const CellGrid& g, 
   std::sort(order.begin(), order.end(), [&](Index x, Index y) { return s.key[x] < s.key[y]; });
   std::vector<std::uint32_t> place(static_cast<size_t>(n));
   for (size_t q = 0; q < order.size(); ++q) place[static_cast<size_t>(order[q])] = static_cast<std::uint32_t>(q);
-  // Each particle's records as the lower id (a), found once; a pair's lookup is then a scan of
-  // the few records of its lower id, not a binary search per pair.
-  std::vector<std::pair<size_t, size_t>> range(static_cast<size_t>(n));
-  for (Index i = 0; i < n; ++i) range[static_cast<size_t>(i)] = records_of(history, s.gid[i]);
+  // A pair's lookup is a scan of the few records of its lower id (a), found once per particle.
+  const std::vector<std::pair<size_t, size_t>> range = records_by_particle(s, history);
   auto lookup = [&](Index x, Index y) -> const HistoryRecord* {
     const bool xa = s.gid[x] < s.gid[y];
     const auto [first, last] = range[static_cast<size_t>(xa ? x : y)];

@@ -81,6 +81,17 @@ void check(const ParticleStore& s, const Box& box, double skin, const std::array
     r.state = kTouching;
     history.push_back(r);
   }
+  const size_t listed = history.size();
+  // Records of pairs that are not in the list: of ids this rank does not hold, and of a held id
+  // with one it does not hold (a history keeps records of particles that left).
+  for (GlobalId a : {GlobalId{0}, GlobalId{4000000}}) {
+    HistoryRecord r;
+    r.a = a;
+    r.b = 5000000;
+    r.xi = Vec3(9.0, 9.0, 9.0);
+    r.state = kTouching;
+    history.push_back(r);
+  }
   sort_unique(history);
   PairList list;
   NeighborStats stats;
@@ -100,7 +111,7 @@ void check(const ParticleStore& s, const Box& box, double skin, const std::array
     }
   }
   EXPECT_EQ(wrong, 0u);
-  EXPECT_EQ(with_history, history.size());
+  EXPECT_EQ(with_history, listed);
   EXPECT_EQ(stats.pairs, static_cast<std::int64_t>(list.size()));
 }
 
