@@ -3,6 +3,8 @@
 
 #include "pardem/neighbors/pair_list.hpp"
 
+#include "pardem/core/radix_sort.hpp"
+
 namespace pardem {
 
 namespace {
@@ -43,21 +45,6 @@ CellOrdered cell_ordered(const ParticleStore& s, const CellGrid& g, const std::v
   return c;
 }
 
-// Sorts 64-bit keys by an LSD radix sort of 16-bit digits (stable), skipping the digits that
-// are the same for every key (the high digits of small places).
-void radix_sort(std::vector<std::uint64_t>& x) {
-  std::vector<std::uint64_t> y(x.size());
-  std::vector<size_t> start(65537);
-  for (int shift = 0; shift < 64; shift += 16) {
-    std::fill(start.begin(), start.end(), 0);
-    for (std::uint64_t v : x) ++start[(v >> shift & 0xFFFF) + 1];
-    if (std::find(start.begin() + 1, start.end(), x.size()) != start.end()) continue;  // one digit
-    for (size_t d = 1; d < start.size(); ++d) start[d] += start[d - 1];
-    for (std::uint64_t v : x) y[start[v >> shift & 0xFFFF]++] = v;
-    x.swap(y);
-  }
-}
-
 // Each particle's records as the lower id a: [first, last) of the sorted history, found in one
 // walk of the history along the particles sorted by id (a binary search per particle was 9 % of
 // the rebuild at N = 9261).
@@ -66,7 +53,7 @@ std::vector<std::pair<size_t, size_t>> records_by_particle(const ParticleStore& 
   const size_t n = static_cast<size_t>(s.size());
   std::vector<std::uint64_t> by_id(n);
   for (size_t i = 0; i < n; ++i) by_id[i] = static_cast<std::uint64_t>(s.gid[i]) << 32 | i;
-  radix_sort(by_id);
+  radix_sort(by_id, [](std::uint64_t v) { return v; });
   std::vector<std::pair<size_t, size_t>> range(n);
   size_t h = 0, last = 0;
   for (size_t q = 0; q < n; ++q) {
@@ -178,7 +165,7 @@ void build_pair_list(const ParticleStore& s, const Box& box, const CellGrid& g, 
   // The pairs in canonical order: by the lower key's place, then the higher's.
   std::int64_t candidates = 0;
   std::vector<std::uint64_t> pairs = candidate_pairs(g, cell_ordered(s, g, place, skin), box, candidates);
-  radix_sort(pairs);
+  radix_sort(pairs, [](std::uint64_t v) { return v; });
   for (std::uint64_t p : pairs) {
     const Index i = order[p >> 32], j = order[p & 0xFFFFFFFFu];
     list.lo.push_back(i);
