@@ -48,6 +48,8 @@ const char* expected_text(Type type) {
       return "an array of 3 numbers";
     case Type::FloatList:
       return "an array of numbers";
+    case Type::IntList:
+      return "an array of integers";
   }
   return "?";
 }
@@ -104,6 +106,14 @@ std::string check_extra(Extra extra, Value& v, Type type) {
       return v.s == "predictor" || v.s == "half-step" ? "" : "must be 'predictor' or 'half-step', got '" + v.s + "'";
   }
   return "";
+}
+
+// checkpoint.stop_at_steps: ascending, each once (the order in the file does not matter).
+std::vector<std::int64_t> sorted_steps(const std::vector<double>& list) {
+  std::vector<std::int64_t> steps(list.begin(), list.end());
+  std::sort(steps.begin(), steps.end());
+  steps.erase(std::unique(steps.begin(), steps.end()), steps.end());
+  return steps;
 }
 
 }  // namespace
@@ -184,6 +194,8 @@ const std::vector<KeySpec<Job>>& job_keys() {
        [](Job& j, V v) { j.checkpoint.keep = v.i; }},
       {"checkpoint", "on_signal", Type::Bool, kAny, Need::Optional, "true",
        [](Job& j, V v) { j.checkpoint.on_signal = v.b; }},
+      {"checkpoint", "stop_at_steps", Type::IntList, R('(', 0, kInf, ')'), Need::Optional, "[]",
+       [](Job& j, V v) { j.checkpoint.stop_at_steps = sorted_steps(v.list); }},
       {"safety", "max_overlap", Type::Float, R('(', 0, 1, ']'), Need::Optional, "0.6",
        [](Job& j, V v) { j.safety.max_overlap = v.x; }},
       {"safety", "allow_unstable_dt", Type::Bool, kAny, Need::Optional, "false",
@@ -302,7 +314,7 @@ const char* type_name(const toml::node& n) {
 
 std::string number_text(double x, Type type) {
   char buf[32];
-  if (type == Type::Int || type == Type::Int3) {
+  if (type == Type::Int || type == Type::Int3 || type == Type::IntList) {
     std::snprintf(buf, sizeof buf, "%lld", static_cast<long long>(x));
   } else {
     std::snprintf(buf, sizeof buf, "%.15g", x);
@@ -328,15 +340,16 @@ bool convert(Type type, const Range& range, Extra extra, const toml::node& node,
       break;
     case Type::Int3:
     case Type::Float3:
-    case Type::FloatList: {
+    case Type::FloatList:
+    case Type::IntList: {
       const toml::array* a = node.as_array();
-      const bool fixed = type != Type::FloatList;
+      const bool fixed = type == Type::Int3 || type == Type::Float3;
       if (!a || (fixed && a->size() != 3)) {
         problem.what = std::string("expected ") + expected_text(type) + ", got " +
                        (a ? "an array of " + std::to_string(a->size()) : type_name(node));
         return false;
       }
-      const Type element = type == Type::Int3 ? Type::Int : Type::Float;
+      const Type element = type == Type::Int3 || type == Type::IntList ? Type::Int : Type::Float;
       for (std::size_t k = 0; k < a->size(); ++k) {
         Value v;
         if (!read_number(element, range, *a->get(k), v, problem.what)) {

@@ -21,6 +21,7 @@ enum class Type {
   Int3,       // array of exactly 3 integers
   Float3,     // array of exactly 3 numbers
   FloatList,  // array of numbers, any length
+  IntList,    // array of integers, any length
 };
 
 // Checks beyond type and range.

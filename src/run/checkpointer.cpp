@@ -18,6 +18,10 @@ namespace {
 constexpr const char* kPeriodicPrefix = "checkpoint-step";
 }
 
+const char* Checkpointer::stop_reason() const {
+  return stop_step_ >= 0 && !signal_pending() ? "stop step" : (votes_.stop ? "signal" : "periodic");
+}
+
 std::string checkpoint_path(const std::string& dir, CheckpointKind kind, const std::string& phase, std::int64_t step) {
   switch (kind) {
     case CheckpointKind::PhaseEnd:
@@ -118,7 +122,19 @@ void Checkpointer::install_signals() {
   if (job_.checkpoint.on_signal) install_stop_signals();
 }
 
-void Checkpointer::restart_wall_clock() { wall_last_checkpoint_ = wall_seconds(); }
+void Checkpointer::start(std::int64_t step) {
+  wall_last_checkpoint_ = wall_seconds();
+  start_step_ = step;
+}
+
+void Checkpointer::note_stop_step(const Engine& engine) {
+  const std::int64_t s = engine.step_count();
+  const auto& stops = job_.checkpoint.stop_at_steps;
+  if (s > start_step_ && std::binary_search(stops.begin(), stops.end(), s)) {
+    votes_.stop = true;
+    stop_step_ = s;
+  }
+}
 
 StepVotes Checkpointer::votes() const {
   StepVotes v;
@@ -129,12 +145,15 @@ StepVotes Checkpointer::votes() const {
 }
 
 void Checkpointer::after_step(const Engine& engine, size_t phase, std::int64_t kk, std::int64_t steps) {
+  note_stop_step(engine);
   const bool periodic_due =
       (job_.checkpoint.every_steps > 0 && engine.step_count() % job_.checkpoint.every_steps == 0) || votes_.checkpoint;
-  if (kk < steps && (periodic_due || votes_.stop)) periodic(engine, phase, kk, votes_.stop ? "signal" : "periodic");
+  if (kk < steps && (periodic_due || votes_.stop)) periodic(engine, phase, kk, stop_reason());
+  hold_for_test(engine.step_count(), comm_.root());  // (after this step's checkpoint)
 }
 
 void Checkpointer::at_phase_end(const Engine& engine, size_t phase) {
+  note_stop_step(engine);  // (a relax phase that ends early skips after_step)
   if (enabled_ && job_.checkpoint.at_phase_end) {
     const std::string path = checkpoint_path(dir_, CheckpointKind::PhaseEnd, job_.phases[phase].name);
     write(engine, path, phase + 1, 0);
@@ -143,7 +162,7 @@ void Checkpointer::at_phase_end(const Engine& engine, size_t phase) {
   } else if (job_.checkpoint.every_steps > 0 && engine.step_count() % job_.checkpoint.every_steps == 0) {
     periodic(engine, phase + 1, 0, "periodic");
   } else if (votes_.stop || votes_.checkpoint) {
-    periodic(engine, phase + 1, 0, votes_.stop ? "signal" : "periodic");
+    periodic(engine, phase + 1, 0, votes_.stop ? stop_reason() : "periodic");
   }
 }
 
@@ -181,12 +200,16 @@ std::string Checkpointer::emergency(const Engine& engine) {
 }
 
 void Checkpointer::throw_interrupted(const Engine& engine) const {
+  const std::string how =
+      format("mpirun -np %d pardem-mpi %s --restart %s", comm_.size(), job_.file.c_str(), last_checkpoint_.c_str());
+  if (stop_step_ >= 0 && !signal_pending())
+    throw Error(format("stopped at step %lld (checkpoint.stop_at_steps) after writing %s; continue with: %s",
+                       static_cast<long long>(stop_step_), last_checkpoint_.c_str(), how.c_str()),
+                kExitInterrupted);
   const int sig = pending_signal_number();
-  throw Error(format("stopped by signal %d (%s) at step %lld after writing %s; continue with: "
-                     "mpirun -np %d pardem-mpi %s --restart %s",
-                     sig, sig == 15 ? "SIGTERM" : (sig == 10 ? "SIGUSR1" : "signal"),
-                     static_cast<long long>(engine.step_count()), last_checkpoint_.c_str(), comm_.size(),
-                     job_.file.c_str(), last_checkpoint_.c_str()),
+  throw Error(format("stopped by signal %d (%s) at step %lld after writing %s; continue with: %s", sig,
+                     sig == 15 ? "SIGTERM" : (sig == 10 ? "SIGUSR1" : "signal"),
+                     static_cast<long long>(engine.step_count()), last_checkpoint_.c_str(), how.c_str()),
               kExitInterrupted);
 }
 

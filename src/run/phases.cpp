@@ -18,7 +18,7 @@ void Simulation::run() {
   total_steps_planned_ += progress_.steps_done - (progress_.resuming ? progress_.resume_step : 0);
   if (!opt_.quiet) start_report();
   wall_start_ = wall_last_progress_ = wall_seconds();
-  checkpointer_->restart_wall_clock();
+  checkpointer_->start(engine_->step_count());
   progress_step_ = engine_->step_count();
   steps_at_start_ = progress_.steps_done;
   if (!progress_.resuming) {  // a restart continues a time series that already has this row

@@ -1,7 +1,9 @@
 #!/usr/bin/python3
 """Checkpoints through real processes (mpirun, 2 ranks):
-- SIGTERM to the ranks and SIGUSR1 to mpirun: the step finishes, a checkpoint is written, exit 75,
-  and --restart from it ends in the state of the uninterrupted run;
+- SIGTERM to the ranks and SIGUSR1 to mpirun (each sent while the run is held at a known step,
+  PARDEM_TEST_HOLD): the step finishes, a checkpoint is written, exit 75, and --restart from it
+  ends in the state of the uninterrupted run; checkpoint.stop_at_steps cuts a run the same way at
+  given steps (continued on 3, then 1 ranks);
 - SIGKILL while a checkpoint is being written: the previous checkpoint stays intact and restarts;
 - corrupt inputs (truncated, foreign HDF5, wrong version, missing dataset, altered data, not HDF5,
   missing file): each its message, exit status 4, nothing written;
@@ -15,7 +17,6 @@ import shutil
 import signal
 import subprocess
 import sys
-import time
 import xml.etree.ElementTree as ET
 
 import h5py
@@ -125,20 +126,23 @@ final = os.path.join(ref, "particles-unload.csv")
 for name in ("gas", "compress", "relax", "load", "unload"):
     check(os.path.exists(os.path.join(ref, "checkpoint-%s.h5" % name)), "checkpoint at the end of " + name)
 
-# SIGTERM to the ranks (what a batch system sends to a job's processes).
+# SIGTERM to the ranks (what a batch system sends to a job's processes), sent while the run is
+# held after step 6000 (PARDEM_TEST_HOLD, in the relax phase): it stops after step 6001 whatever
+# the machine's speed.
 out = os.path.join(work, "term")
-p = start(job, "--output", out)
+p = start(job, "--output", out, env=dict(os.environ, PARDEM_TEST_HOLD="6000"))
 log = []
-check(wait_for(p, "checkpoint-compress.h5", log), "run reaches the compress checkpoint")
+check(wait_for(p, "test hold: holding after step 6000", log), "run is held after step 6000")
 for pid in ranks_of(p):
     os.kill(pid, signal.SIGTERM)
 rest = p.communicate()[0]
 log.append(rest)
 text = "".join(log)
 check(p.returncode == 75, "SIGTERM: exit status 75 (got %s)" % p.returncode)
-check("stopped by signal 15 (SIGTERM)" in text and "--restart" in text, "SIGTERM: message names the checkpoint and how to continue")
+check("stopped by signal 15 (SIGTERM) at step 6001" in text and "--restart" in text,
+      "SIGTERM: message names the step, the checkpoint and how to continue")
 ckpts = sorted(f for f in os.listdir(out) if f.startswith("checkpoint-step"))
-check(len(ckpts) == 1, "SIGTERM: one signal checkpoint written")
+check(ckpts == ["checkpoint-step000000006001.h5"], "SIGTERM: one signal checkpoint written, of step 6001 (%s)" % ckpts)
 if ckpts:
     r = pardem(job, "--output", out, "--restart", os.path.join(out, ckpts[-1]))
     check(r.returncode == 0, "restart after SIGTERM")
@@ -146,14 +150,29 @@ if ckpts:
     with h5py.File(os.path.join(ref, "timeseries.h5")) as a, h5py.File(os.path.join(out, "timeseries.h5")) as b:
         check(all(a[k][:].tobytes() == b[k][:].tobytes() for k in a if k != "polar"), "restart after SIGTERM: identical time series (bytes)")
 
-# SIGUSR1 to mpirun (Open MPI forwards it to the ranks).
+# SIGUSR1 to mpirun (Open MPI forwards it to the ranks), held after step 1000 (compress).
 out = os.path.join(work, "usr1")
-p = start(job, "--output", out)
+p = start(job, "--output", out, env=dict(os.environ, PARDEM_TEST_HOLD="1000"))
 log = []
-wait_for(p, "checkpoint-gas.h5", log)
+check(wait_for(p, "test hold: holding after step 1000", log), "run is held after step 1000")
 p.send_signal(signal.SIGUSR1)
-p.communicate()
+log.append(p.communicate()[0])
 check(p.returncode == 75, "SIGUSR1 to mpirun: exit status 75 (got %s)" % p.returncode)
+check("stopped by signal 10 (SIGUSR1) at step 1001" in "".join(log) and
+      os.path.exists(os.path.join(out, "checkpoint-step000000001001.h5")), "SIGUSR1: checkpoint of step 1001")
+
+# A stop step (checkpoint.stop_at_steps) in the relax phase: checkpoint, exit 75, as a signal
+# would, at exactly that step; the restart ends in the uninterrupted state.
+out = os.path.join(work, "stop")
+r = pardem(job, "--output", out, "--set", "checkpoint.stop_at_steps=[7000, 3000]")
+check(r.returncode == 75 and "stopped at step 3000 (checkpoint.stop_at_steps)" in r.stderr,
+      "stop step 3000: exit status 75 and the step named (got %s)" % r.returncode)
+r = pardem(job, "--output", out, "--restart", "latest", "--set", "checkpoint.stop_at_steps=[7000, 3000]", np=3)
+check(r.returncode == 75 and "--restart latest: %s/checkpoint-step000000003000.h5 (step 3000)" % out in r.stdout + r.stderr
+      and "stopped at step 7000" in r.stderr, "restart on 3 ranks from step 3000, stopped again at step 7000")
+r = pardem(job, "--output", out, "--restart", "latest", "--set", "checkpoint.stop_at_steps=[7000, 3000]", np=1)
+check(r.returncode == 0 and same_particles(final, os.path.join(out, "particles-unload.csv")),
+      "restart on 1 rank from step 7000 runs to the end, in the uninterrupted state")
 
 # SIGKILL while the second checkpoint (end of compress) is being written.
 out = os.path.join(work, "kill")

@@ -4,7 +4,7 @@
   and Slurm job (lock file); a lock left by a dead process on this host is taken over;
 - a fresh run into a folder with another run's outputs refuses (exit 5, nothing changed) unless
   --overwrite, which removes them first;
-- --restart latest: the newest complete checkpoint (a .tmp is never a candidate; a newest one
+- --restart latest (after a cut at a stop step, checkpoint.stop_at_steps): the newest complete checkpoint (a .tmp is never a candidate; a newest one
   that fails its checks is reported and the previous one used), continued on another rank count,
   ends bitwise identical to the uninterrupted run (tools/compare-outputs); no checkpoint: a clear
   error; a checkpoint of another run into the folder: refused;
@@ -15,7 +15,6 @@
 usage: test_output_folder.py BINARY SOURCE_DIR SCRATCH_DIR"""
 import os
 import shutil
-import signal
 import socket
 import subprocess
 import sys
@@ -105,15 +104,19 @@ check("checkpoint-step000099999999.h5" not in listing(ow), "--overwrite: the old
 check(run_id(ow) != ref_id, "--overwrite: a new run id")
 check(subprocess.run([compare, ref, ow, "--quiet"]).returncode == 0, "--overwrite: the new outputs are the reference's")
 
-# Two runs at once: the second refuses at once, naming the holder.
+# Two runs at once: the second refuses at once, naming the holder. The first is held after step
+# 1500 (PARDEM_TEST_HOLD) until the test releases it, whatever the machine's speed.
 busy = os.path.join(work, "busy")
-env = dict(os.environ, PARDEM_TEST_CHECKPOINT_PAUSE="8@1")
+release = os.path.join(work, "release-busy")
+env = dict(os.environ, PARDEM_TEST_HOLD="1500:" + release)
 first = subprocess.Popen(cmd(2, "--output", busy), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
-lock = os.path.join(busy, "pardem.lock")
-for _ in range(300):
-    if os.path.exists(lock) and open(lock).read().endswith("\n"):
+held = False
+for line in first.stdout:  # (the run's output up to the hold; it then waits, printing nothing)
+    if "test hold: holding after step 1500" in line:
+        held = True
         break
-    time.sleep(0.1)
+lock = os.path.join(busy, "pardem.lock")
+check(held and os.path.exists(lock), "the first run is held after step 1500, its lock in place")
 holder = dict(line.split("=", 1) for line in open(lock).read().split())
 t0 = time.time()
 r = pardem("--output", busy, "--overwrite")
@@ -125,6 +128,7 @@ check("is in use by another run (host %s, pid %s, Slurm job none" % (socket.geth
       "the refusal names host, pid and Slurm job of the holder")
 check(first.poll() is None, "the refusal came while the first run was running (%.1f s)" % waited)
 check("HDF5-DIAG" not in r.text, "no HDF5 error stack")
+open(release, "w").close()
 first.communicate()
 check(first.returncode == 0, "the first run finishes undisturbed")
 check(subprocess.run([compare, ref, busy, "--quiet"]).returncode == 0, "and its outputs are the reference's")
@@ -139,19 +143,15 @@ r = pardem("--output", stale, np=1)
 check(r.returncode == 0 and "taking over the lock of a run that no longer runs (host %s, pid %d" %
       (socket.gethostname(), dead.pid) in r.text, "a stale lock of a dead pid is taken over with a message")
 
-# --restart latest: interrupted on 2 ranks by SIGUSR1, continued on 3.
+# --restart latest: cut on 2 ranks at step 4000 (checkpoint.stop_at_steps, exit 75 as on a
+# signal), continued on 3.
 cut = os.path.join(work, "cut")
-p = subprocess.Popen(cmd(2, "--output", cut), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-log = []
-for line in p.stdout:
-    log.append(line)
-    if "checkpoint-step" in line and "(periodic" in line:
-        p.send_signal(signal.SIGUSR1)
-        break
-log.append(p.communicate()[0])
-check(p.returncode == 75, "SIGUSR1 after a periodic checkpoint: exit 75 (got %s)" % p.returncode)
+r = pardem("--output", cut, "--set", "checkpoint.stop_at_steps=[4000]")
+check(r.returncode == 75 and "stopped at step 4000 (checkpoint.stop_at_steps)" in r.text,
+      "stop step 4000: exit 75 (got %s)" % r.returncode)
 steps = sorted(n for n in listing(cut) if n.startswith("checkpoint-step") and n.endswith(".h5"))
-check(len(steps) >= 2, "a periodic and a signal checkpoint (%s)" % steps)
+check(steps == ["checkpoint-step000000003000.h5", "checkpoint-step000000004000.h5"],
+      "the newest periodic checkpoint and the stop step's (%s)" % steps)
 newest = os.path.join(cut, steps[-1])
 # Decoys: a .tmp with a later step (never a candidate) and a newer file that fails its checks.
 shutil.copy(newest, os.path.join(cut, "checkpoint-step999999999999.h5.tmp"))
@@ -168,7 +168,8 @@ check("checkpoint-step999999999998.h5: dataset 'velocity' does not match its che
 check("--restart latest: %s (step" % newest in r.text, "the newest complete checkpoint is used (%s)" % steps[-1])
 check(".h5.tmp" not in r.text, "a .tmp is never a candidate")
 os.remove(bad)
-d = subprocess.run([compare, ref, cut, "--ignore", "checkpoint-step*"], capture_output=True, text=True)
+d = subprocess.run([compare, ref, cut, "--ignore", "checkpoint-step*", "--skip-attribute", "job_overrides"],
+                   capture_output=True, text=True)
 print(d.stdout.strip().splitlines()[-1])
 check(d.returncode == 0, "restart latest (2 -> 3 ranks) is bitwise the uninterrupted run")
 

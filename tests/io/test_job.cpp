@@ -181,6 +181,12 @@ TEST(Job, OverridesChangeValuesAndAreMarked) {
   EXPECT_EQ(j.where.at("contact.mu"), fixture("valid.toml") + ":21");
 }
 
+TEST(Job, StopStepsAreSortedOnce) {
+  const Job j = load_job(fixture("minimal.toml"), {"checkpoint.stop_at_steps=[9000, 300, 9000, 4500]"});
+  EXPECT_EQ(j.checkpoint.stop_at_steps, (std::vector<std::int64_t>{300, 4500, 9000}));
+  EXPECT_TRUE(load_job(fixture("minimal.toml")).checkpoint.stop_at_steps.empty());
+}
+
 TEST(Job, OverridesMayAddKeysAndTables) {
   const Job j = load_job(fixture("minimal.toml"), {"contact.gamma_n=0.5", "safety.max_overlap=0.5", "job.name=m2"});
   EXPECT_EQ(j.contact.gamma_n, 0.5);
@@ -430,6 +436,18 @@ const BadCase kBadCases[] = {
      "syntax_error.toml",
      {},
      "syntax_error.toml:3:12: TOML syntax error: Error while parsing string"},
+    {"StopStepZero",
+     "valid.toml",
+     {"checkpoint.stop_at_steps=[100, 0]"},
+     "--set checkpoint.stop_at_steps=[100, 0]: checkpoint.stop_at_steps[1]: must be > 0, got 0"},
+    {"StopStepNotInteger",
+     "valid.toml",
+     {"checkpoint.stop_at_steps=[1.5]"},
+     "--set checkpoint.stop_at_steps=[1.5]: checkpoint.stop_at_steps[0]: expected an integer, got float"},
+    {"StopStepsNotArray",
+     "valid.toml",
+     {"checkpoint.stop_at_steps=100"},
+     "--set checkpoint.stop_at_steps=100: checkpoint.stop_at_steps: expected an array of integers, got integer"},
     {"SetWithoutEquals", "valid.toml", {"contact.kn"}, "--set contact.kn: malformed override, expected key.path=value"},
     {"SetEmptyPath", "valid.toml", {"=3"}, "--set =3: malformed override, expected key.path=value"},
     {"SetUnknownKey",

@@ -2,15 +2,20 @@
 """Batch submission on a real Slurm (issue 12): tools/slurm-local starts munged, slurmctld and
 slurmd on this machine (if Slurm cannot start, this test FAILS with the reason; it never skips),
 tools/pardem-submit writes and submits the batch script, and:
-1. a chained job cut twice by `scancel --signal=USR1 -b` (what Slurm does LEAD seconds before the
-   time limit) on 2 ranks, each link submitting the next, then resumed on 3 ranks until done,
-   ends bitwise identical, dataset by dataset, to the uninterrupted run (tools/pardem-submit
-   --local, 2 ranks);
+1. a chained job cut twice on 2 ranks, each link submitting the next, then resumed on 3 ranks
+   until done, ends bitwise identical, dataset by dataset, to the uninterrupted run
+   (tools/pardem-submit --local, 2 ranks). Both cuts are at known steps, whatever the machine's
+   speed: link 1 at step 3000 by checkpoint.stop_at_steps, link 2 by a real
+   `scancel --signal=USR1 -b` (what Slurm does LEAD seconds before the time limit) through the
+   batch script's trap, sent while the run is held after step 4500 (PARDEM_TEST_HOLD), so that it
+   stops after step 4501;
 2. an array over three mu values ends with three complete folders <output>/contact.mu=<value>/;
-3. a task whose rank is killed with SIGKILL stops its chain (logs kept), and a resubmission with
+3. a task whose rank is killed with SIGKILL (held after its checkpoint of step 3000) stops its chain (logs kept), and a resubmission with
    --resume continues from the last checkpoint written before the kill, taking over the dead
    run's lock, and ends identical to the uninterrupted run;
-4. two runs into one folder: the second refuses at once, naming the first's host, pid and job.
+4. two runs into one folder: the second refuses at once, naming the first's host, pid and job
+   (the first is held after step 1500 until the test releases it).
+No step waits on the machine's speed: the waits below are bounds for a failure only.
 usage: test_slurm.py BINARY SOURCE_DIR SCRATCH_DIR"""
 import glob
 import os
@@ -44,7 +49,7 @@ os.environ["SLURM_CONF"] = re.search(r"SLURM_CONF=(\S+)\)", st.stdout).group(1)
 # then does not know it is oversubscribed, and busy-polling ranks slow each other down badly.
 os.environ["OMPI_MCA_mpi_yield_when_idle"] = "1"
 
-# the short cycle of the folder tests, with its own seed and a slower cycle (time for the signals)
+# the short cycle of the folder tests, with its own seed and a slower cycle
 JOB = open(os.path.join(source, "tests", "jobs", "short-cycle.toml")).read()
 for old, new in (("seed = 5", "seed = 7"), ("period = 40.0", "period = 60.0")):
     assert old in JOB, old
@@ -68,8 +73,9 @@ def read(path):
     return open(path).read() if os.path.exists(path) else ""
 
 
-def wait_log(path, pattern, timeout=240):
-    """Waits until the log matches the regular expression; returns the match (None at the timeout)."""
+def wait_log(path, pattern, timeout=600):
+    """Waits until the log matches the regular expression; returns the match (None at the timeout:
+    a bound for a failure only, no step of the test races it)."""
     t0 = time.time()
     while time.time() - t0 < timeout:
         m = re.search(pattern, read(path))
@@ -92,8 +98,8 @@ def wall(log):
     return [float(x) for x in re.findall(r"done: \d+ steps in ([0-9.]+) s wall", log)]
 
 
-def compare(a, b):
-    r = subprocess.run([os.path.join(tools, "compare-outputs"), a, b] + IGNORE, capture_output=True, text=True)
+def compare(a, b, *extra):
+    r = subprocess.run([os.path.join(tools, "compare-outputs"), a, b] + IGNORE + list(extra), capture_output=True, text=True)
     print(r.stdout.strip().splitlines()[-1] if r.stdout.strip() else r.stderr)
     return r.returncode == 0
 
@@ -125,46 +131,51 @@ ref_wall = time.time() - t0
 check(r.returncode == 0 and os.path.exists(os.path.join(ref, "checkpoint-unload.h5")),
       "uninterrupted run (pardem-submit --local, 2 ranks): %.1f s, pardem-mpi %s s" % (ref_wall, wall(r.stdout)))
 
-# 1. The chain: cut twice on 2 ranks, continued on 3.
+# 1. The chain: cut twice on 2 ranks (a stop step, then a real USR1 while held), continued on 3.
+CUT1, HOLD2 = 3000, 4500
+STOPS = "checkpoint.stop_at_steps=[%d]" % CUT1
 chain = os.path.join(work, "chain")
 t0 = time.time()
-j1 = submit("--ranks", "2", "--chain", "2", "--output", chain)
-segments = []
-for k, jid in enumerate([j1, None]):
-    if jid is None:
-        m = wait_log(os.path.join(chain, "slurm-%s.out" % segments[-1]), r"link 2 submitted as job (\d+)")
-        check(m is not None, "link 1 exits 75 and submits link 2 (afterany)")
-        if not m:
-            finish()
-        jid = m.group(1)
-        check("afterany:%s" % segments[-1] in job_field(jid, "Dependency") or job_field(jid, "JobState") != "PENDING",
-              "link 2 depends on link 1 (afterany)")
-    segments.append(jid)
-    log = os.path.join(chain, "slurm-%s.out" % jid)
-    check(wait_log(log, r"checkpoint-step\d+\.h5 \(periodic") is not None, "link %d (job %s) runs" % (k + 1, jid))
-    subprocess.run(["scancel", "--signal=USR1", "-b", jid])
-    m = wait_log(log, r"pardem-mpi exited with status (\d+)")
-    check(m is not None and m.group(1) == "75" and "forwarding it to mpirun" in read(log),
-          "link %d: USR1 forwarded to mpirun, checkpoint, exit 75" % (k + 1))
-m = wait_log(os.path.join(chain, "slurm-%s.out" % segments[1]), r"links are used up")
-check(m is not None and "submitted as job" not in read(os.path.join(chain, "slurm-%s.out" % segments[1])),
-      "after --chain 2 links, nothing more is submitted")
-j3 = submit("--ranks", "3", "--until-done", "--resume", "--output", chain)
+j1 = submit("--ranks", "2", "--chain", "2", "--set", STOPS, "--output", chain,
+            env=dict(os.environ, PARDEM_TEST_HOLD=str(HOLD2)))
+log1 = os.path.join(chain, "slurm-%s.out" % j1)
+m = wait_log(log1, r"pardem-mpi exited with status (\d+)")
+check(m is not None and m.group(1) == "75" and "stopped at step %d (checkpoint.stop_at_steps)" % CUT1 in read(log1),
+      "link 1 (job %s) stops at step %d: checkpoint, exit 75" % (j1, CUT1))
+m = wait_log(log1, r"link 2 submitted as job (\d+)")
+check(m is not None, "link 1 exits 75 and submits link 2 (afterany)")
+if not m:
+    finish()
+j2 = m.group(1)
+check("afterany:%s" % j1 in job_field(j2, "Dependency") or job_field(j2, "JobState") != "PENDING",
+      "link 2 depends on link 1 (afterany)")
+log2 = os.path.join(chain, "slurm-%s.out" % j2)
+check(wait_log(log2, r"test hold: holding after step %d" % HOLD2) is not None, "link 2 (job %s) runs, held at step %d" % (j2, HOLD2))
+subprocess.run(["scancel", "--signal=USR1", "-b", j2])
+m = wait_log(log2, r"pardem-mpi exited with status (\d+)")
+check(m is not None and m.group(1) == "75" and "forwarding it to mpirun" in read(log2) and
+      "stopped by signal 10 (SIGUSR1) at step %d" % (HOLD2 + 1) in read(log2),
+      "link 2: USR1 through the batch script's trap to mpirun, checkpoint at step %d, exit 75" % (HOLD2 + 1))
+segments = [j1, j2]
+m = wait_log(log2, r"links are used up")
+check(m is not None and "submitted as job" not in read(log2), "after --chain 2 links, nothing more is submitted")
+j3 = submit("--ranks", "3", "--until-done", "--resume", "--set", STOPS, "--output", chain)
 segments.append(j3)
 log3 = os.path.join(chain, "slurm-%s.out" % j3)
 check(wait_log(log3, r"pardem.sbatch: done") is not None, "link 3 (job %s, 3 ranks, --resume) runs to the end" % j3)
 chain_wall = time.time() - t0
 logs = [read(os.path.join(chain, "slurm-%s.out" % j)) for j in segments]
 starts = [re.search(r"--restart latest: \S+ \(step (\d+)\)", l) for l in logs]
-print("chain: jobs %s, ranks 2, 2, 3; restarts at steps %s; segment lines:" %
-      (segments, [int(s.group(1)) if s else None for s in starts]))
+starts = [int(x.group(1)) if x else None for x in starts]
+print("chain: jobs %s, ranks 2, 2, 3; restarts at steps %s; segment lines:" % (segments, starts))
 for l in logs:
-    print("  " + " | ".join(x for x in l.splitlines() if x.startswith("pardem.sbatch: job") or "stopped by signal" in x or x.startswith("done:")))
+    print("  " + " | ".join(x for x in l.splitlines() if x.startswith("pardem.sbatch: job") or "stopped" in x or x.startswith("done:")))
 print("chain segments (Slurm RunTime): %s" % ", ".join("job %s %s" % (j, job_field(j, "RunTime")) for j in segments))
 print("chain wall time %.1f s (submission to done, 3 jobs) against %.1f s uninterrupted" % (chain_wall, ref_wall))
-check(starts[0] is None and starts[1] is not None and starts[2] is not None and int(starts[1].group(1)) < int(starts[2].group(1)),
-      "link 1 fresh, links 2 and 3 continue from later checkpoints")
-check(compare(ref, chain), "chained run (2, 2, 3 ranks) is bitwise the uninterrupted run, dataset by dataset")
+check(starts == [None, CUT1, HOLD2 + 1], "link 1 fresh, link 2 continues from step %d, link 3 from step %d (got %s)"
+      % (CUT1, HOLD2 + 1, starts))
+# (the chain ran with --set checkpoint.stop_at_steps, which the time series records)
+check(compare(ref, chain, "--skip-attribute", "job_overrides"), "chained run (2, 2, 3 ranks) is bitwise the uninterrupted run, dataset by dataset")
 
 # 2. An array over three mu values.
 arr = os.path.join(work, "array")
@@ -186,11 +197,13 @@ for n in folders:
 s = subprocess.run([os.path.join(tools, "pardem-summary"), arr, "--json"], capture_output=True, text=True)
 check(s.returncode == 0 and s.stdout.count('"run"') == 3, "tools/pardem-summary summarises the array's folder")
 
-# 3. SIGKILL of a rank: the chain stops, a resubmission continues from the last checkpoint.
+# 3. SIGKILL of a rank (held after its checkpoint of step 3000): the chain stops, a resubmission
+# continues from that checkpoint.
 kill = os.path.join(work, "kill")
-jk = submit("--ranks", "2", "--chain", "3", "--output", kill)
+jk = submit("--ranks", "2", "--chain", "3", "--output", kill, env=dict(os.environ, PARDEM_TEST_HOLD="3000"))
 logk = os.path.join(kill, "slurm-%s.out" % jk)
-check(wait_log(logk, r"checkpoint-step000000003000\.h5 \(periodic") is not None, "job %s reaches its second periodic checkpoint" % jk)
+check(wait_log(logk, r"test hold: holding after step 3000") is not None and
+      "checkpoint-step000000003000.h5 (periodic" in read(logk), "job %s holds after its second periodic checkpoint" % jk)
 pids = rank_pids(jk)
 check(len(pids) == 2, "the job's two ranks found (%s)" % pids)
 if pids:
@@ -204,19 +217,20 @@ logr = os.path.join(kill, "slurm-%s.out" % jr)
 check(wait_log(logr, r"pardem.sbatch: (done|stopped)") is not None and "pardem.sbatch: done" in read(logr), "resubmitted job %s runs to the end" % jr)
 m = re.search(r"--restart latest: \S+ \(step (\d+)\)", read(logr))
 print("killed after step %s's checkpoint; resumed from step %s" % (last_step, m.group(1) if m else None))
-check(m is not None and int(m.group(1)) == last_step, "resumed from the last checkpoint written before the kill")
+check(m is not None and int(m.group(1)) == last_step == 3000, "resumed from the last checkpoint written before the kill (step 3000)")
 check("taking over the lock of a run that no longer runs (host %s" % socket.gethostname() in read(logr),
       "the killed run's lock is taken over with a message")
 check(compare(ref, kill), "killed and resumed run is bitwise the uninterrupted run (nothing lost)")
 
-# 4. Two runs into one folder.
+# 4. Two runs into one folder (the first held after step 1500 until the test releases it).
 two = os.path.join(work, "two")
-env = dict(os.environ, PARDEM_TEST_CHECKPOINT_PAUSE="20@1")
+release = os.path.join(work, "release-two")
+env = dict(os.environ, PARDEM_TEST_HOLD="1500:" + release)
 jx = submit("--ranks", "1", "--output", two, env=env)
-check(wait_log(os.path.join(two, "slurm-%s.out" % jx), r"pausing") is not None, "first job %s runs" % jx)
+check(wait_log(os.path.join(two, "slurm-%s.out" % jx), r"test hold: holding after step 1500") is not None, "first job %s runs" % jx)
 jy = submit("--ranks", "1", "--resume", "--output", two)
 logy = os.path.join(two, "slurm-%s.out" % jy)
-m = wait_log(logy, r"pardem.sbatch: stopped with status (\d+)", timeout=60)
+m = wait_log(logy, r"pardem.sbatch: stopped with status (\d+)")
 lines = [l for l in read(logy).splitlines() if "error:" in l]
 print("\n".join(lines))
 holder = dict(x.split("=", 1) for x in read(os.path.join(two, "pardem.lock")).split())
@@ -224,6 +238,7 @@ check(m is not None and m.group(1) == "5", "second job %s: exit status 5" % jy)
 check(any("is in use by another run (host %s, pid %s, Slurm job %s" % (socket.gethostname(), holder.get("pid"), jx) in l
           for l in lines), "the refusal names the first run's host, pid and Slurm job")
 check(job_field(jx, "JobState") == "RUNNING", "it came while the first job ran")
+open(release, "w").close()
 check(wait_log(os.path.join(two, "slurm-%s.out" % jx), r"pardem.sbatch: (done|stopped)") is not None and
       "pardem.sbatch: done" in read(os.path.join(two, "slurm-%s.out" % jx)), "the first job finishes undisturbed")
 finish()

@@ -111,6 +111,9 @@ struct Job {
     double every_minutes = 0;  // ... and every so many minutes of wall time (0 = off)
     long keep = 2;             // periodic checkpoints kept (the newest)
     bool on_signal = true;     // SIGTERM / SIGUSR1: finish the step, checkpoint, exit 75
+    // After the step that brings the step count to one of these: checkpoint, exit 75, as on a
+    // signal (cuts at known steps: tests, and chains whose links must end at given steps).
+    std::vector<std::int64_t> stop_at_steps;
   } checkpoint;
 
   struct Safety {

@@ -52,11 +52,16 @@ class Checkpointer {
   // Writes the emergency checkpoint (collective); returns the text for the diagnosis.
   std::string emergency(const Engine& engine);
   [[noreturn]] void throw_interrupted(const Engine& engine) const;
-  void restart_wall_clock();
+  // The run (or its continuation) starts at step `step`: the wall clock of every_minutes starts
+  // now, and only stop steps after `step` count.
+  void start(std::int64_t step);
   const io::CheckpointIO& last_write() const { return last_write_; }
 
  private:
   void periodic(const Engine& engine, size_t phase, std::int64_t phase_step, const char* why);
+  const char* stop_reason() const;  // for the log line of a checkpoint
+  // A step of checkpoint.stop_at_steps reached: every rank knows it without a vote.
+  void note_stop_step(const Engine& engine);
 
   const Comm& comm_;
   const io::Job& job_;
@@ -68,6 +73,8 @@ class Checkpointer {
   double wall_last_checkpoint_ = 0.0;
   io::CheckpointIO last_write_;
   std::string last_checkpoint_;
+  std::int64_t start_step_ = 0;
+  std::int64_t stop_step_ = -1;  // the stop step that ended the run (-1: none, or a signal)
 };
 
 // The --set overrides of a run, one per line: with the job text they say what was really run.
