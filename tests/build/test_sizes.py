@@ -1,7 +1,8 @@
 #!/usr/bin/python3
-"""tools/check-sizes: the tree is within its limits (no file in src/ or include/ over 400 lines,
-no function over 80), and the checker does catch what it is for (a long function, a long file,
-a long member function, not a long table or comment)."""
+"""tools/check-sizes: the tree is within its limits (no file in src/, include/ or tools/ over 400
+lines, no function over 80), and the checker does catch what it is for (a long function, a long
+file, a long member function, not a long table or comment; in Python a long def by its indented
+body, nested or in a class or a script, not a short def with a long string or trailing comments)."""
 import os
 import subprocess
 import sys
@@ -25,6 +26,9 @@ def tree_with(files):
 
 
 body = "".join("  x += %d;\n" % k for k in range(85))
+py_body = "".join("    x += %d\n" % k for k in range(85))
+py_string = '    s = """\n' + "text at column 0\n" * 90 + '"""\n'
+py_comments = "    return 1\n" + "    # a note\n" * 90 + "\n\ndef g():\n    return 2\n"
 failures = []
 rc, out = check(root)
 if rc != 0:
@@ -36,6 +40,15 @@ cases = {
     "table": ({"src/a/c.cpp": "const int t[] = {\n" + "  1,\n" * 90 + "};\n"}, 0, ""),
     "comment": ({"src/a/d.cpp": "/*\n" + "{ f() {\n" * 90 + "*/\nint f() { return 0; }\n"}, 0, ""),
     "short": ({"src/a/e.cpp": "int f(int x) {\n  if (x) {\n    return 1;\n  }\n  return 0;\n}\n"}, 0, ""),
+    "tools C++": ({"tools/bench/f.cpp": "int f(int x) {\n" + body + "  return x;\n}\n"}, 1, "tools/bench/f.cpp:1: function f is 88"),
+    "python def": ({"tools/a.py": "import os\n\n\ndef f(x):\n" + py_body + "    return x\n"}, 1, "tools/a.py:4: function f is 87"),
+    "python method": ({"tools/b/c.py": "class C:\n    def m(self, x):\n" + py_body.replace("    ", "        ") +
+                       "        return x\n"}, 1, "function m is 87"),
+    "python script": ({"tools/run-x": "#!/usr/bin/python3\ndef main():\n" + py_body}, 1, "tools/run-x:2: function main is 86"),
+    "python string": ({"tools/d.py": "def f():\n" + py_string + "    return s\n"}, 1, "function f is 94"),
+    "python file": ({"tools/e.py": "x = 1\n" * 401}, 1, "tools/e.py: 401 lines"),
+    "python short": ({"tools/g.py": 'T = """\n' + "def h():\n" * 90 + '"""\n\n\ndef f():\n' + py_comments}, 0, ""),
+    "not python": ({"tools/h.sh": "#!/bin/bash\n" + "echo x\n" * 401, "tools/bench/results/r.py": "x = 1\n" * 401}, 0, ""),
 }
 for name, (files, want_rc, want_text) in cases.items():
     rc, out = check(tree_with(files))

@@ -32,7 +32,8 @@ add_test(NAME module_table COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/
          ${PROJECT_SOURCE_DIR}/docs/architecture.md ${PROJECT_BINARY_DIR}/pardem-modules.txt)
 set_tests_properties(module_table PROPERTIES TIMEOUT 60)
 
-# No file in src/ or include/ over 400 lines and no function over 80 (tools/check-sizes).
+# No file in src/, include/ or tools/ over 400 lines and no function (C++ or Python) over 80
+# (tools/check-sizes).
 add_test(NAME code_sizes COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/build/test_sizes.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(code_sizes PROPERTIES TIMEOUT 60)
 

@@ -128,6 +128,8 @@ t0 = time.time()
 r = subprocess.run([os.path.join(tools, "pardem-submit"), job, "--binary", binary, "--local", "--ranks", "2",
                     "--output", ref], capture_output=True, text=True)
 ref_wall = time.time() - t0
+if r.returncode != 0:
+    print(r.stdout[-3000:] + r.stderr[-3000:])
 check(r.returncode == 0 and os.path.exists(os.path.join(ref, "checkpoint-unload.h5")),
       "uninterrupted run (pardem-submit --local, 2 ranks): %.1f s, pardem-mpi %s s" % (ref_wall, wall(r.stdout)))
 

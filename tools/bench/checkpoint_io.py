@@ -19,6 +19,8 @@ import statistics
 import subprocess
 import sys
 
+from pardem_tools.mpienv import env  # tools/bench/pardem_tools: a link to tools/pardem_tools
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 GAS = """[job]
@@ -53,13 +55,6 @@ kind = "relax"
 duration = 0.001
 """
 
-
-def env():
-    e = dict(os.environ)
-    if os.getuid() == 0:
-        e.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    e.update(OMPI_MCA_rmaps_base_oversubscribe="1", OMPI_MCA_btl="self,vader")
-    return e
 
 
 def mpirun(np_, args, cwd):

@@ -27,17 +27,11 @@ import re
 import subprocess
 import sys
 
+from pardem_tools.mpienv import env  # tools/bench/pardem_tools: a link to tools/pardem_tools
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BINARY = [os.path.join(ROOT, "build/bin/pardem-mpi")]  # --binary
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-
-def env():
-    e = dict(os.environ)
-    if os.getuid() == 0:
-        e.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    e.update(OMPI_MCA_rmaps_base_oversubscribe="1", OMPI_MCA_btl="self,vader")
-    return e
 
 
 def packing(path):
@@ -110,6 +104,14 @@ def measure(work, p, kind, box):
     return r
 
 
+def write_report(args, lines, rows):
+    report = "\n".join(lines) + "\n"
+    print(report)
+    os.makedirs(os.path.dirname(args.out), exist_ok=True)
+    open(args.out + ".md", "w").write(report)
+    json.dump(rows, open(args.out + ".json", "w"), indent=1)
+
+
 def kinds_report(args, csv, box, rows):
     lines = ["# Halo of pardem-mpi: grid against METIS", "",
              "Packing: %s (N = %d, box %.4g x %.4g x %.4g), `tools/bench/halo_scaling.py --ranks %s --steps %d "
@@ -123,11 +125,57 @@ def kinds_report(args, csv, box, rows):
             r["ranks"], r["layout"], r["ghosts_min"], r["ghosts_mean"], r["ghosts_max"],
             "%.0f" % r["model"] if r["dims"] else "-", r["neighbors"], r["bytes_per_step"], r["work_imbalance"],
             r["rss_mb"]))
-    report = "\n".join(lines) + "\n"
-    print(report)
-    os.makedirs(os.path.dirname(args.out), exist_ok=True)
-    open(args.out + ".md", "w").write(report)
-    json.dump(rows, open(args.out + ".json", "w"), indent=1)
+    write_report(args, lines, rows)
+
+
+def predict(n_total, p, density, cost, latency):
+    """(time per step, ghosts per rank, grid) of N = n_total on p ranks: a cubic box of the paper's
+    density, the grid as choose_dims would pick it (slabs, then pencils, then cubes); None if no
+    grid fits. cost: the measured c_p, c_g, c_dup."""
+    side = (n_total / density) ** (1.0 / 3.0)
+    best = None
+    for px in range(1, p + 1):
+        if p % px:
+            continue
+        for py in range(1, p // px + 1):
+            if (p // px) % py:
+                continue
+            d = [px, py, p // px // py]
+            if any(side / d[a] < 2.6 for a in range(3) if d[a] > 1):
+                continue
+            g = model([side] * 3, n_total, 2.5, d)
+            if best is None or g < best[0]:
+                best = (g, d)
+    if best is None:
+        return None
+    g, d = best
+    c_p, c_g, c_dup = cost
+    nbr = 3 ** sum(1 for x in d if x > 1) - 1
+    t = n_total / p * c_p + g * (c_g + c_dup) + 2 * nbr * latency + 2 * latency * math.log2(max(p, 1))
+    return t, g, d
+
+
+def scaling_lines(density, cost, latency):
+    """The predicted strong and weak scaling tables."""
+    lines = ["Predicted strong scaling (parallel efficiency = T(1) / (P T(P))):", "",
+             "| N | P = 1 | 8 | 64 | 512 | 4096 |", "|---:|---:|---:|---:|---:|---:|"]
+    for n_total in (1e6, 1e7, 1e8):
+        t1 = predict(n_total, 1, density, cost, latency)[0]
+        cells = []
+        for p in (1, 8, 64, 512, 4096):
+            r = predict(n_total, p, density, cost, latency)
+            cells.append("n/a" if r is None else "%.2f" % (t1 / (p * r[0])))
+        lines.append("| %.0e | %s |" % (n_total, " | ".join(cells)))
+    lines += ["", "Predicted weak scaling (efficiency = T(P=1) / T(P) at fixed N/P):", "",
+              "| N/P | P = 8 | 64 | 512 | 4096 |", "|---:|---:|---:|---:|---:|"]
+    for per in (1e4, 1e5, 1e6):
+        t1 = per * cost[0]
+        cells = []
+        for p in (8, 64, 512, 4096):
+            r = predict(per * p, p, density, cost, latency)
+            cells.append("n/a" if r is None else "%.2f" % (t1 / r[0]))
+        lines.append("| %.0e | %s |" % (per, " | ".join(cells)))
+    return lines
 
 
 def main():
@@ -168,53 +216,8 @@ def main():
     lines += ["", "Costs measured here: c_p = %.3g s per particle-step (1 rank), c_g = %.3g s per ghost per step "
               "(halo time on 2 ranks / ghosts), c_dup = c_p/2; assumed latency %.1g s per message, allreduce %.1g s "
               "per doubling." % (c_p, c_g, args.latency, 2 * args.latency), ""]
-
-    def predict(n_total, p):
-        # Cubic box of the paper's density; grid as choose_dims would pick (slabs, then pencils, then cubes).
-        side = (n_total / (one["n"] / (box[0] * box[1] * box[2]))) ** (1.0 / 3.0)
-        best = None
-        for px in range(1, p + 1):
-            if p % px:
-                continue
-            for py in range(1, p // px + 1):
-                if (p // px) % py:
-                    continue
-                d = [px, py, p // px // py]
-                if any(side / d[a] < 2.6 for a in range(3) if d[a] > 1):
-                    continue
-                g = model([side] * 3, n_total, 2.5, d)
-                if best is None or g < best[0]:
-                    best = (g, d)
-        if best is None:
-            return None
-        g, d = best
-        nbr = 3 ** sum(1 for x in d if x > 1) - 1
-        t = n_total / p * c_p + g * (c_g + c_dup) + 2 * nbr * args.latency + 2 * args.latency * math.log2(max(p, 1))
-        return t, g, d
-
-    lines += ["Predicted strong scaling (parallel efficiency = T(1) / (P T(P))):", "",
-              "| N | P = 1 | 8 | 64 | 512 | 4096 |", "|---:|---:|---:|---:|---:|---:|"]
-    for n_total in (1e6, 1e7, 1e8):
-        t1 = predict(n_total, 1)[0]
-        cells = []
-        for p in (1, 8, 64, 512, 4096):
-            r = predict(n_total, p)
-            cells.append("n/a" if r is None else "%.2f" % (t1 / (p * r[0])))
-        lines.append("| %.0e | %s |" % (n_total, " | ".join(cells)))
-    lines += ["", "Predicted weak scaling (efficiency = T(P=1) / T(P) at fixed N/P):", "",
-              "| N/P | P = 8 | 64 | 512 | 4096 |", "|---:|---:|---:|---:|---:|"]
-    for per in (1e4, 1e5, 1e6):
-        t1 = per * c_p
-        cells = []
-        for p in (8, 64, 512, 4096):
-            r = predict(per * p, p)
-            cells.append("n/a" if r is None else "%.2f" % (t1 / r[0]))
-        lines.append("| %.0e | %s |" % (per, " | ".join(cells)))
-    report = "\n".join(lines) + "\n"
-    print(report)
-    os.makedirs(os.path.dirname(args.out), exist_ok=True)
-    open(args.out + ".md", "w").write(report)
-    json.dump(rows, open(args.out + ".json", "w"), indent=1)
+    lines += scaling_lines(one["n"] / (box[0] * box[1] * box[2]), (c_p, c_g, c_dup), args.latency)
+    write_report(args, lines, rows)
 
 
 if __name__ == "__main__":

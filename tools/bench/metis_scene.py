@@ -26,10 +26,9 @@ import sys
 
 import numpy as np
 
+from pardem_tools.mpienv import env  # tools/bench/pardem_tools: a link to tools/pardem_tools
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BINARY = [os.path.join(ROOT, "build/bin/pardem-mpi")]  # --binary
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from halo_scaling import env  # noqa: E402
 
 
 def write_particles(path, L, radius, pos, vel):

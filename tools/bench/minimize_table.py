@@ -17,12 +17,11 @@ import csv
 import json
 import os
 import subprocess
-import sys
 import time
 
+from pardem_tools.mpienv import env  # tools/bench/pardem_tools: a link to tools/pardem_tools
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.realpath(__file__))))
-sys.path.insert(0, os.path.join(ROOT, "tools"))
-from pardem_tools.jamming import env  # noqa: E402
 
 LEVELS = [1e-3, 1e-6, 1e-10]
 

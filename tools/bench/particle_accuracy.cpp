@@ -178,175 +178,207 @@ struct ObliqueRow {
   int worst_psi = 0;
 };
 
+const int kNs[] = {10, 20, 50, 100, 200};
+const char* const kIntegrators[] = {"predictor", "half-step"};
+const double kPairs[][2] = {{1.0, 1.0}, {0.8, 0.8}, {0.8, 1.2}};
+
+struct Sweep {
+  int phases = 8, ophases = 4;  // onset phases: normal, oblique impacts
+  std::vector<NormalRow> normal;
+  double beta_fine[kNpsi];  // the engine's own converged beta (predictor, tc/4000, one phase)
+  std::vector<ObliqueRow> oblique;
+  double wall = 0;
+};
+
+// --out FILE.md, --phases K, --scratch DIR (into `scratch`); a usage error aborts with status 2.
+std::string parse_options(int argc, char** argv, Sweep& sw) {
+  std::string out = std::string(PARDEM_SOURCE_DIR) + "/tools/bench/results/particle-accuracy.md";
+  scratch = "/tmp/particle-accuracy-" + std::to_string(getpid());
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--out" && i + 1 < argc)
+      out = argv[++i];
+    else if (a == "--phases" && i + 1 < argc)
+      sw.phases = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--scratch" && i + 1 < argc)
+      scratch = argv[++i];
+    else {
+      std::fprintf(stderr, "usage: particle_accuracy [--out FILE.md] [--phases K] [--scratch DIR]\n");
+      MPI_Abort(MPI_COMM_WORLD, 2);
+    }
+  }
+  sw.ophases = std::max(1, sw.phases / 2);
+  return out;
+}
+
+void run_normal(const Comm& comm, Sweep& sw) {
+  for (const char* integ : kIntegrators)
+    for (int N : kNs)
+      for (const auto& p : kPairs) {
+        sw.normal.push_back(normal_case(comm, p[0], p[1], N, integ, sw.phases));
+        const auto& r = sw.normal.back();
+        std::printf("normal %-9s tc/%-3d (%.1f,%.1f): tc %+.3e (max %.3e)  e_n %+.3e (max %.3e)\n", integ, N, p[0],
+                    p[1], r.tc.mean, r.tc.maxabs, r.en.mean, r.en.maxabs);
+        std::fflush(stdout);
+      }
+}
+
+// Oblique impacts: the engine's own converged beta (predictor, tc/4000, one phase), then the sweep.
+void run_oblique(const Comm& comm, Sweep& sw) {
+  const double tc11 = contact::normal_timing(kLaw, mass(1), mass(1)).tc;
+  for (int j = 0; j < kNpsi; ++j) sw.beta_fine[j] = oblique_beta(comm, kPsi[j], tc11 / 4000, "predictor", 0, 1);
+  for (const char* integ : kIntegrators)
+    for (int N : kNs) {
+      ObliqueRow r{integ, N, {}, 0, 0, 0};
+      for (int j = 0; j < kNpsi; ++j) {
+        double sum = 0;
+        for (int k = 0; k < sw.ophases; ++k) {
+          const double b = oblique_beta(comm, kPsi[j], tc11 / N, integ, k, sw.ophases);
+          sum += b;
+          if (std::fabs(b - kBetaRef[j]) > r.max_table) {
+            r.max_table = std::fabs(b - kBetaRef[j]);
+            r.worst_psi = j;
+          }
+          r.max_fine = std::max(r.max_fine, std::fabs(b - sw.beta_fine[j]));
+        }
+        r.beta[j] = sum / sw.ophases;
+      }
+      sw.oblique.push_back(r);
+      std::printf("oblique %-9s tc/%-3d: max |beta - table| %.3e (psi %g), max |beta - fine| %.3e\n", integ, N,
+                  r.max_table, kPsi[r.worst_psi], r.max_fine);
+      std::fflush(stdout);
+    }
+}
+
+// The Markdown report: the header, the normal impacts and the summary table.
+void markdown_normal(std::ostringstream& md, const Sweep& sw) {
+  md << "# Particle-level accuracy of the time step (tools/bench/particle_accuracy.cpp)\n\n"
+     << "Two-particle impacts through the whole engine (job file, CSV particle file, pair list, force "
+        "kernel, integrator), paper's law: kn = 1e5, kt = 2e4, gamma_n = 100, gamma_t = 20, mu = 0.1, "
+        "density 2000. dt = tc/N with tc the pair's own analytic contact duration. Each case is run for "
+     << sw.phases << " (oblique: " << sw.ophases
+     << ") onset phases of the contact inside a step; **mean** = mean signed relative error, **max** = "
+        "largest absolute one over the phases. Normal impacts at relative speed 0.1. Wall time of the "
+        "whole sweep: "
+     << g(sw.wall, 1) << " s (1 rank).\n\n";
+  md << "## Normal impact: relative error of tc and e_n (and of the dissipation 1 - e_n)\n\n"
+     << "Analytic: tc = pi / sqrt(omega0^2 - eta^2), e_n = exp(-eta tc): ";
+  for (const auto& p : kPairs) {
+    const auto tm = contact::normal_timing(kLaw, mass(p[0]), mass(p[1]));
+    md << "(" << p[0] << ", " << p[1] << "): tc = " << g(tm.tc, 5) << ", e_n = " << g(tm.e_n, 6) << "; ";
+  }
+  md << "\n\n| integrator | dt | pair | tc mean | tc max | e_n mean | e_n max | 1-e_n mean | 1-e_n max |\n"
+     << "|---|---|---|---:|---:|---:|---:|---:|---:|\n";
+  for (const auto& r : sw.normal)
+    md << "| " << r.integrator << " | tc/" << r.N << " | (" << r.a0 << ", " << r.a1 << ") | " << g(r.tc.mean) << " | "
+       << g(r.tc.maxabs) << " | " << g(r.en.mean) << " | " << g(r.en.maxabs) << " | " << g(r.diss.mean) << " | "
+       << g(r.diss.maxabs) << " |\n";
+  md << "\nSummary: the largest |error| over the three pairs and the onset phases.\n\n"
+     << "| integrator | dt | tc | e_n | 1 - e_n | beta: max over psi vs table | beta vs own tc/4000 |\n"
+     << "|---|---|---:|---:|---:|---:|---:|\n";
+  for (const char* integ : kIntegrators)
+    for (int N : kNs) {
+      double mt = 0, me = 0, md_ = 0;
+      for (const auto& r : sw.normal)
+        if (r.integrator == integ && r.N == N) {
+          mt = std::max(mt, r.tc.maxabs);
+          me = std::max(me, r.en.maxabs);
+          md_ = std::max(md_, r.diss.maxabs);
+        }
+      const auto& o = *std::find_if(sw.oblique.begin(), sw.oblique.end(),
+                                    [&](const ObliqueRow& x) { return x.integrator == integ && x.N == N; });
+      md << "| " << integ << " | tc/" << N << " | " << g(mt) << " | " << g(me) << " | " << g(md_) << " | "
+         << g(o.max_table) << " (psi " << kPsi[o.worst_psi] << ") | " << g(o.max_fine) << " |\n";
+    }
+}
+
+// The Markdown report's oblique impacts: beta(psi) per integrator and dt.
+void markdown_oblique(std::ostringstream& md, const Sweep& sw) {
+  md << "\n## Oblique impact: beta(psi), two spheres r = 1, v_n = 1e-3 (mean over the onset phases)\n\n"
+     << "| integrator | dt |";
+  for (double p : kPsi) md << " psi " << p << " |";
+  md << " max abs vs table | max abs vs tc/4000 |\n|---|---|";
+  for (int j = 0; j < kNpsi + 2; ++j) md << "---:|";
+  md << "\n| table (physics.md 7) | tc/4000 |";
+  for (double b : kBetaRef) md << " " << b << " |";
+  md << " | |\n| predictor (this code) | tc/4000 |";
+  char buf[64];
+  for (double b : sw.beta_fine) {
+    std::snprintf(buf, sizeof buf, " %.4f |", b);
+    md << buf;
+  }
+  md << " | |\n";
+  for (const auto& r : sw.oblique) {
+    md << "| " << r.integrator << " | tc/" << r.N << " |";
+    for (double b : r.beta) {
+      std::snprintf(buf, sizeof buf, " %.4f |", b);
+      md << buf;
+    }
+    md << " " << g(r.max_table) << " | " << g(r.max_fine) << " |\n";
+  }
+  md << "\nThe table is given to 3 decimals and its two integrations agree to 1e-3: errors against it "
+        "below about 1e-3 are not resolved; the last column compares with this code's own "
+        "dt = tc/4000 predictor result.\n";
+}
+
+void json_list(std::ostringstream& j, const double* x, int n) {
+  for (int k = 0; k < n; ++k) j << x[k] << (k + 1 < n ? ", " : "");
+}
+
+std::string json(const Sweep& sw) {
+  std::ostringstream j;
+  j.precision(10);
+  j << "{\n \"phases\": " << sw.phases << ", \"oblique_phases\": " << sw.ophases << ", \"wall_s\": " << sw.wall
+    << ",\n \"normal\": [\n";
+  for (size_t i = 0; i < sw.normal.size(); ++i) {
+    const auto& r = sw.normal[i];
+    j << "  {\"integrator\": \"" << r.integrator << "\", \"dt_over_tc\": " << 1.0 / r.N << ", \"N\": " << r.N
+      << ", \"pair\": [" << r.a0 << ", " << r.a1 << "], \"tc\": " << r.tc_an << ", \"e_n\": " << r.en_an
+      << ", \"tc_err_mean\": " << r.tc.mean << ", \"tc_err_max\": " << r.tc.maxabs
+      << ", \"en_err_mean\": " << r.en.mean << ", \"en_err_max\": " << r.en.maxabs
+      << ", \"diss_err_mean\": " << r.diss.mean << ", \"diss_err_max\": " << r.diss.maxabs << "}"
+      << (i + 1 < sw.normal.size() ? "," : "") << "\n";
+  }
+  j << " ],\n \"psi\": [";
+  json_list(j, kPsi, kNpsi);
+  j << "],\n \"beta_table\": [";
+  json_list(j, kBetaRef, kNpsi);
+  j << "],\n \"beta_fine\": [";
+  json_list(j, sw.beta_fine, kNpsi);
+  j << "],\n \"oblique\": [\n";
+  for (size_t i = 0; i < sw.oblique.size(); ++i) {
+    const auto& r = sw.oblique[i];
+    j << "  {\"integrator\": \"" << r.integrator << "\", \"N\": " << r.N << ", \"beta\": [";
+    json_list(j, r.beta, kNpsi);
+    j << "], \"max_err_table\": " << r.max_table << ", \"max_err_fine\": " << r.max_fine << "}"
+      << (i + 1 < sw.oblique.size() ? "," : "") << "\n";
+  }
+  j << " ]\n}\n";
+  return j.str();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   MPI_Init(&argc, &argv);
   int status = 0;
   try {
-    std::string out = std::string(PARDEM_SOURCE_DIR) + "/tools/bench/results/particle-accuracy.md";
-    int phases = 8;
-    scratch = "/tmp/particle-accuracy-" + std::to_string(getpid());
-    for (int i = 1; i < argc; ++i) {
-      const std::string a = argv[i];
-      if (a == "--out" && i + 1 < argc)
-        out = argv[++i];
-      else if (a == "--phases" && i + 1 < argc)
-        phases = std::max(1, std::atoi(argv[++i]));
-      else if (a == "--scratch" && i + 1 < argc)
-        scratch = argv[++i];
-      else {
-        std::fprintf(stderr, "usage: particle_accuracy [--out FILE.md] [--phases K] [--scratch DIR]\n");
-        MPI_Abort(MPI_COMM_WORLD, 2);
-      }
-    }
+    Sweep sw;
+    const std::string out = parse_options(argc, argv, sw);
     Comm comm;
     if (comm.size() != 1) throw std::runtime_error("run particle_accuracy on one rank");
     if (std::system(("mkdir -p " + scratch).c_str()) != 0) throw std::runtime_error("cannot create " + scratch);
-    const int Ns[] = {10, 20, 50, 100, 200};
-    const char* integrators[] = {"predictor", "half-step"};
-    const double pairs[][2] = {{1.0, 1.0}, {0.8, 0.8}, {0.8, 1.2}};
     const double t0 = MPI_Wtime();
-
-    std::vector<NormalRow> normal;
-    for (const char* integ : integrators)
-      for (int N : Ns)
-        for (const auto& p : pairs) {
-          normal.push_back(normal_case(comm, p[0], p[1], N, integ, phases));
-          const auto& r = normal.back();
-          std::printf("normal %-9s tc/%-3d (%.1f,%.1f): tc %+.3e (max %.3e)  e_n %+.3e (max %.3e)\n", integ, N, p[0],
-                      p[1], r.tc.mean, r.tc.maxabs, r.en.mean, r.en.maxabs);
-          std::fflush(stdout);
-        }
-
-    // Oblique impacts: the engine's own converged beta (predictor, tc/4000, one phase), then the sweep.
-    const double tc11 = contact::normal_timing(kLaw, mass(1), mass(1)).tc;
-    double beta_fine[kNpsi];
-    for (int j = 0; j < kNpsi; ++j) beta_fine[j] = oblique_beta(comm, kPsi[j], tc11 / 4000, "predictor", 0, 1);
-    const int ophases = std::max(1, phases / 2);
-    std::vector<ObliqueRow> oblique;
-    for (const char* integ : integrators)
-      for (int N : Ns) {
-        ObliqueRow r{integ, N, {}, 0, 0, 0};
-        for (int j = 0; j < kNpsi; ++j) {
-          double sum = 0;
-          for (int k = 0; k < ophases; ++k) {
-            const double b = oblique_beta(comm, kPsi[j], tc11 / N, integ, k, ophases);
-            sum += b;
-            if (std::fabs(b - kBetaRef[j]) > r.max_table) {
-              r.max_table = std::fabs(b - kBetaRef[j]);
-              r.worst_psi = j;
-            }
-            r.max_fine = std::max(r.max_fine, std::fabs(b - beta_fine[j]));
-          }
-          r.beta[j] = sum / ophases;
-        }
-        oblique.push_back(r);
-        std::printf("oblique %-9s tc/%-3d: max |beta - table| %.3e (psi %g), max |beta - fine| %.3e\n", integ, N,
-                    r.max_table, kPsi[r.worst_psi], r.max_fine);
-        std::fflush(stdout);
-      }
-    const double wall = MPI_Wtime() - t0;
-
-    // ---- Markdown
+    run_normal(comm, sw);
+    run_oblique(comm, sw);
+    sw.wall = MPI_Wtime() - t0;
     std::ostringstream md;
-    md << "# Particle-level accuracy of the time step (tools/bench/particle_accuracy.cpp)\n\n"
-       << "Two-particle impacts through the whole engine (job file, CSV particle file, pair list, force "
-          "kernel, integrator), paper's law: kn = 1e5, kt = 2e4, gamma_n = 100, gamma_t = 20, mu = 0.1, "
-          "density 2000. dt = tc/N with tc the pair's own analytic contact duration. Each case is run for "
-       << phases << " (oblique: " << ophases
-       << ") onset phases of the contact inside a step; **mean** = mean signed relative error, **max** = "
-          "largest absolute one over the phases. Normal impacts at relative speed 0.1. Wall time of the "
-          "whole sweep: "
-       << g(wall, 1) << " s (1 rank).\n\n";
-    md << "## Normal impact: relative error of tc and e_n (and of the dissipation 1 - e_n)\n\n"
-       << "Analytic: tc = pi / sqrt(omega0^2 - eta^2), e_n = exp(-eta tc): ";
-    for (const auto& p : pairs) {
-      const auto tm = contact::normal_timing(kLaw, mass(p[0]), mass(p[1]));
-      md << "(" << p[0] << ", " << p[1] << "): tc = " << g(tm.tc, 5) << ", e_n = " << g(tm.e_n, 6) << "; ";
-    }
-    md << "\n\n| integrator | dt | pair | tc mean | tc max | e_n mean | e_n max | 1-e_n mean | 1-e_n max |\n"
-       << "|---|---|---|---:|---:|---:|---:|---:|---:|\n";
-    for (const auto& r : normal)
-      md << "| " << r.integrator << " | tc/" << r.N << " | (" << r.a0 << ", " << r.a1 << ") | " << g(r.tc.mean) << " | "
-         << g(r.tc.maxabs) << " | " << g(r.en.mean) << " | " << g(r.en.maxabs) << " | " << g(r.diss.mean) << " | "
-         << g(r.diss.maxabs) << " |\n";
-    md << "\nSummary: the largest |error| over the three pairs and the onset phases.\n\n"
-       << "| integrator | dt | tc | e_n | 1 - e_n | beta: max over psi vs table | beta vs own tc/4000 |\n"
-       << "|---|---|---:|---:|---:|---:|---:|\n";
-    for (const char* integ : integrators)
-      for (int N : Ns) {
-        double mt = 0, me = 0, md_ = 0;
-        for (const auto& r : normal)
-          if (r.integrator == integ && r.N == N) {
-            mt = std::max(mt, r.tc.maxabs);
-            me = std::max(me, r.en.maxabs);
-            md_ = std::max(md_, r.diss.maxabs);
-          }
-        const auto& o = *std::find_if(oblique.begin(), oblique.end(),
-                                      [&](const ObliqueRow& x) { return x.integrator == integ && x.N == N; });
-        md << "| " << integ << " | tc/" << N << " | " << g(mt) << " | " << g(me) << " | " << g(md_) << " | "
-           << g(o.max_table) << " (psi " << kPsi[o.worst_psi] << ") | " << g(o.max_fine) << " |\n";
-      }
-    md << "\n## Oblique impact: beta(psi), two spheres r = 1, v_n = 1e-3 (mean over the onset phases)\n\n"
-       << "| integrator | dt |";
-    for (double p : kPsi) md << " psi " << p << " |";
-    md << " max abs vs table | max abs vs tc/4000 |\n|---|---|";
-    for (int j = 0; j < kNpsi + 2; ++j) md << "---:|";
-    md << "\n| table (physics.md 7) | tc/4000 |";
-    for (double b : kBetaRef) md << " " << b << " |";
-    md << " | |\n| predictor (this code) | tc/4000 |";
-    char buf[64];
-    for (double b : beta_fine) {
-      std::snprintf(buf, sizeof buf, " %.4f |", b);
-      md << buf;
-    }
-    md << " | |\n";
-    for (const auto& r : oblique) {
-      md << "| " << r.integrator << " | tc/" << r.N << " |";
-      for (double b : r.beta) {
-        std::snprintf(buf, sizeof buf, " %.4f |", b);
-        md << buf;
-      }
-      md << " " << g(r.max_table) << " | " << g(r.max_fine) << " |\n";
-    }
-    md << "\nThe table is given to 3 decimals and its two integrations agree to 1e-3: errors against it "
-          "below about 1e-3 are not resolved; the last column compares with this code's own "
-          "dt = tc/4000 predictor result.\n";
+    markdown_normal(md, sw);
+    markdown_oblique(md, sw);
     std::ofstream(out) << md.str();
-
-    // ---- JSON
     std::string js = out.size() > 3 && out.substr(out.size() - 3) == ".md" ? out.substr(0, out.size() - 3) : out;
     js += ".json";
-    std::ostringstream j;
-    j.precision(10);
-    j << "{\n \"phases\": " << phases << ", \"oblique_phases\": " << ophases << ", \"wall_s\": " << wall
-      << ",\n \"normal\": [\n";
-    for (size_t i = 0; i < normal.size(); ++i) {
-      const auto& r = normal[i];
-      j << "  {\"integrator\": \"" << r.integrator << "\", \"dt_over_tc\": " << 1.0 / r.N << ", \"N\": " << r.N
-        << ", \"pair\": [" << r.a0 << ", " << r.a1 << "], \"tc\": " << r.tc_an << ", \"e_n\": " << r.en_an
-        << ", \"tc_err_mean\": " << r.tc.mean << ", \"tc_err_max\": " << r.tc.maxabs
-        << ", \"en_err_mean\": " << r.en.mean << ", \"en_err_max\": " << r.en.maxabs
-        << ", \"diss_err_mean\": " << r.diss.mean << ", \"diss_err_max\": " << r.diss.maxabs << "}"
-        << (i + 1 < normal.size() ? "," : "") << "\n";
-    }
-    j << " ],\n \"psi\": [";
-    for (int k = 0; k < kNpsi; ++k) j << kPsi[k] << (k + 1 < kNpsi ? ", " : "");
-    j << "],\n \"beta_table\": [";
-    for (int k = 0; k < kNpsi; ++k) j << kBetaRef[k] << (k + 1 < kNpsi ? ", " : "");
-    j << "],\n \"beta_fine\": [";
-    for (int k = 0; k < kNpsi; ++k) j << beta_fine[k] << (k + 1 < kNpsi ? ", " : "");
-    j << "],\n \"oblique\": [\n";
-    for (size_t i = 0; i < oblique.size(); ++i) {
-      const auto& r = oblique[i];
-      j << "  {\"integrator\": \"" << r.integrator << "\", \"N\": " << r.N << ", \"beta\": [";
-      for (int k = 0; k < kNpsi; ++k) j << r.beta[k] << (k + 1 < kNpsi ? ", " : "");
-      j << "], \"max_err_table\": " << r.max_table << ", \"max_err_fine\": " << r.max_fine << "}"
-        << (i + 1 < oblique.size() ? "," : "") << "\n";
-    }
-    j << " ]\n}\n";
-    std::ofstream(js) << j.str();
+    std::ofstream(js) << json(sw);
     std::printf("\n%s\nwritten: %s, %s\n", md.str().c_str(), out.c_str(), js.c_str());
     std::system(("rm -rf " + scratch).c_str());
   } catch (const std::exception& e) {

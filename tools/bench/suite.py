@@ -31,6 +31,28 @@ def grep(path, pattern):
     return m
 
 
+def run_logs(n, d, memory, breakdown):
+    """The memory (pardem-mpi's maximum resident set, the peers' own allocation) and pardem-mpi's
+    time breakdown of each code's first run at size n, from the logs of peers.py's report d."""
+    for r in d["runs"]:
+        if r["repeat"] != 1 or not r.get("ok"):
+            continue
+        logdir = r["dir"]
+        if r["code"] == "pardem":
+            m = grep(os.path.join(logdir, "stdout.log"), r"memory: max resident ([0-9.]+) MB per rank.*?, ([0-9.]+) MB in all")
+            t = grep(os.path.join(logdir, "stdout.log"), r"^time \(s, rank 0 / max over ranks\): (.*)$")
+            if m:
+                memory.append((n, "pardem", r["ranks"], float(m.group(2))))
+            if t:
+                breakdown.append((n, r["ranks"], t.group(1)))
+        elif r["code"] in ("lammps", "liggghts"):
+            for name in ("log.lammps", "log.liggghts", "stdout.log"):
+                m = grep(os.path.join(logdir, name), r"Per MPI rank memory allocation \(min/avg/max\) = [0-9.]+ \| ([0-9.]+) \|")
+                if m:
+                    memory.append((n, r["code"], r["ranks"], float(m.group(1)) * r["ranks"]))
+                    break
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", default="9261,74088,250047")
@@ -78,23 +100,7 @@ def main():
                 mine, peer = med.get(("pardem", p)), med.get((c, p))
                 rat.append("%.2f" % (mine["median"] / peer["median"]) if c != "pardem" and mine and peer and "median" in mine and "median" in peer else "")
             lines.append("| %d | %s | %s | %s | %s | %s | %s |" % (n, c, cells[0], cells[1], eff, rat[0], rat[1]))
-        for r in d["runs"]:
-            if r["repeat"] != 1 or not r.get("ok"):
-                continue
-            logdir = r["dir"]
-            if r["code"] == "pardem":
-                m = grep(os.path.join(logdir, "stdout.log"), r"memory: max resident ([0-9.]+) MB per rank.*?, ([0-9.]+) MB in all")
-                t = grep(os.path.join(logdir, "stdout.log"), r"^time \(s, rank 0 / max over ranks\): (.*)$")
-                if m:
-                    memory.append((n, "pardem", r["ranks"], float(m.group(2))))
-                if t:
-                    breakdown.append((n, r["ranks"], t.group(1)))
-            elif r["code"] in ("lammps", "liggghts"):
-                for name in ("log.lammps", "log.liggghts", "stdout.log"):
-                    m = grep(os.path.join(logdir, name), r"Per MPI rank memory allocation \(min/avg/max\) = [0-9.]+ \| ([0-9.]+) \|")
-                    if m:
-                        memory.append((n, r["code"], r["ranks"], float(m.group(1)) * r["ranks"]))
-                        break
+        run_logs(n, d, memory, breakdown)
     lines += ["", "Memory (all ranks): pardem-mpi's maximum resident set (includes MPI and libraries); LAMMPS/LIGGGHTS: "
               "their own 'Per MPI rank memory allocation' (data structures only). Bytes per particle from the growth "
               "between the smallest and the largest N (fixed costs cancel):", "",

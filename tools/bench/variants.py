@@ -15,6 +15,8 @@ import re
 import statistics
 import subprocess
 
+from pardem_tools.mpienv import env  # tools/bench/pardem_tools: a link to tools/pardem_tools
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 CASES = [  # (label, --set overrides), in pairs: the variant, then the general kernel
@@ -26,13 +28,6 @@ CASES = [  # (label, --set overrides), in pairs: the variant, then the general k
     ("mu = 0.1, analysis every step", ["output.every=1"]),
 ]
 
-
-def env():
-    e = dict(os.environ)
-    if os.getuid() == 0:
-        e.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    e.update(OMPI_MCA_rmaps_base_oversubscribe="1", OMPI_MCA_btl="self,vader")
-    return e
 
 
 def main():

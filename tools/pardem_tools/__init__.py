@@ -1,8 +1,12 @@
 """Post-processing tools for pardem-mpi runs (Imole et al., Powders & Grains 2013 reproduction).
 
-Import after ``sys.path.insert(0, "<repo>/tools")``. Modules:
+The scripts in tools/ run it from the checkout (Python puts a script's folder, tools/, first on
+its path); ``python3 -m pip install ./tools`` (or ``pip install -e tools``) installs it with the
+commands pardem-submit, pardem-ensemble, pardem-summary, pardem-recompute, pardem-figures and
+pardem-jamming (tools/pyproject.toml). Modules:
 
-- ``timeseries``: a run's ``timeseries.h5`` as numpy arrays, job parameters, row selections, polar groups;
+- ``timeseries``: a run's ``timeseries.h5`` as numpy arrays (or pandas DataFrames), job parameters, row
+  selections, polar groups: the one reader of the time series;
 - ``snapshot``: a snapshot's particles and contacts (each MPI rank can read only its slice of contacts);
 - ``exact``: exact, order-independent float sums (the Python twin of the engine's ExactAccumulator);
 - ``invariants``: pressure, sqrt(3 J2) deviatoric magnitudes and signs of stress/fabric tensors;
@@ -17,5 +21,11 @@ Import after ``sys.path.insert(0, "<repo>/tools")``. Modules:
 - ``stats``: ensemble statistics (mean, standard error, smoothing, 90 % peak strain, bootstrap,
   paired differences, autocorrelation times);
 - ``ensemble``, ``campaign``, ``report``, ``report_figures``: a realization's record, the campaign
-  in parts, the claim table and the ensemble figures (CLI ``tools/pardem-ensemble``).
+  in parts, the claim table and the ensemble figures (CLI ``tools/pardem-ensemble``);
+- ``jamming``, ``jamming_report``: the jamming point by energy minimisation and its report (CLI
+  ``tools/pardem-jamming``);
+- ``submit``: Slurm batch scripts from jobs/slurm/pardem.sbatch (CLI ``tools/pardem-submit``);
+- ``quicklook``: S_dev, F_dev, p and C of a few runs in one figure (``tools/plot_timeseries.py``);
+- ``mpienv``: the environment mpirun needs (tools/mpi-env.sh for Python); ``runs``: resuming an
+  interrupted run from its newest checkpoint; ``paths``: where the checkout is.
 """

@@ -161,6 +161,25 @@ def _jsonable(result):
     return out
 
 
+class OneRank:
+    """The communicator of a run without mpi4py (an optional dependency: pip install
+    "pardem-tools[mpi]"): one rank, the same results as mpirun -np 1."""
+    rank, size = 0, 1
+
+    @staticmethod
+    def allgather(value):
+        return [value]
+
+
+def world():
+    """MPI.COMM_WORLD, or OneRank() where mpi4py is not installed."""
+    try:
+        from mpi4py import MPI
+    except ImportError:
+        return OneRank()
+    return MPI.COMM_WORLD
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="pardem-recompute", description=(
         "Recompute stress, fabric, coordination, contact fractions and polar distributions from a "
@@ -175,8 +194,7 @@ def main(argv=None):
     ap.add_argument("--sliding-eps", type=float, default=sliding_mod.DEFAULT_EPS, metavar="EPS",
                     help="a contact slides if |f_t| >= (1 - EPS) mu f_n (default %(default)g)")
     args = ap.parse_args(argv)
-    from mpi4py import MPI
-    comm = MPI.COMM_WORLD
+    comm = world()
     root = comm.rank == 0
     say = print if root else (lambda *a, **k: None)
 

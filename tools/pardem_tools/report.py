@@ -248,26 +248,25 @@ def intermittency_table(recs):
     return "\n".join(lines)
 
 
-def write_series_summary(cfg, series):
-    from .campaign import PLACES
-    RECORDS = PLACES["records"]
-    recs = {series: load_records(RECORDS, series)}
+def write_series_summary(cfg, series, records):
+    """docs/ensemble/<series>.md (beside the records folder) from the records of one series."""
+    recs = {series: load_records(records, series)}
     text = ["# Ensemble series %s" % series, "",
             "Written by `tools/pardem-ensemble run --series %s` from the records in records/%s/ (%d realizations, "
             "seeds %s). Mean [95 %% bootstrap CI] (n)." % (series, series, len(recs[series]), sorted(recs[series])),
             "", series_table(cfg, recs), "", "## Intermittency", "", intermittency_table(recs), ""]
-    path = os.path.join(RECORDS, "..", "%s.md" % series)
+    path = os.path.join(records, "..", "%s.md" % series)
     with open(path, "w") as f:
         f.write("\n".join(text))
     return path
 
 
-def write_report(cfg, figures, reproduction):
-    from .campaign import PLACES
-    from . import report_figures
-    RECORDS = PLACES["records"]
-    os.makedirs(RECORDS, exist_ok=True)
-    recs = {s["name"]: load_records(RECORDS, s["name"]) for s in cfg["series"]}
+def write_report(cfg, figures, reproduction, records, runs):
+    """The claim table (into `reproduction`, between its markers), summary.json beside the
+    records folder and the ensemble figures (into `figures`; the quick look from `runs`)."""
+    from . import report_figures  # matplotlib: only for the report
+    os.makedirs(records, exist_ok=True)
+    recs = {s["name"]: load_records(records, s["name"]) for s in cfg["series"]}
     counts = ", ".join("%s: %d" % (k, len(v)) for k, v in recs.items())
     controls = control_table(cfg, recs)
     sets = []
@@ -287,9 +286,9 @@ def write_report(cfg, figures, reproduction):
             text += "\n" + block + "\n"
         with open(reproduction, "w") as f:
             f.write(text)
-    written = report_figures.ensemble_figures(recs, figures, PLACES["runs"], claim_sets(cfg))
+    written = report_figures.ensemble_figures(recs, figures, runs, claim_sets(cfg))
     summary = {k: {s: r["scalars"] for s, r in v.items()} for k, v in recs.items()}
-    with open(os.path.join(RECORDS, "..", "summary.json"), "w") as f:
+    with open(os.path.join(records, "..", "summary.json"), "w") as f:
         json.dump(summary, f, indent=0, sort_keys=True)
     print(block)
     for p in written:

@@ -11,11 +11,10 @@ ens_fig4_polar.png    polar distributions at tau = 0, 0.5, 1 (contacts, mean f_n
 ens_fig1_stress-<set>.png, ens_fig2_fabric-<set>.png, ens_fig4_polar-<set>.png
                       the same for each claim set of the campaign (e.g. every mu from the common
                       frictionless preparation)
-uniaxial-mu0.1-quicklook.png  tools/plot_timeseries.py of the mu = 0.1 run of seed 2013 (the jobs'
+uniaxial-mu0.1-quicklook.png  quicklook.py (tools/plot_timeseries.py) of the mu = 0.1 run of seed 2013 (the jobs'
                       seed), when its time series is on this machine
 """
 import os
-import subprocess
 
 import matplotlib
 
@@ -23,13 +22,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from . import harmonics, stats  # noqa: E402
+from . import harmonics, quicklook, stats  # noqa: E402
 from .ensemble import CLASSES, GRID  # noqa: E402
 
 COLORS = {"0": "tab:blue", "0.01": "tab:orange", "0.1": "tab:green"}
 POLAR = (("density", "contacts P(theta)"), ("mean_fn", "mean f_n"), ("mean_mobilization", "mean f_t / (mu f_n)"))
 TAUS = ("0", "0.5", "1")
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
 def _band(ax, x, recs, key, color, style, label, sel, curves="curves"):
@@ -131,6 +129,6 @@ def ensemble_figures(recs, out, runs_dir, sets):
     ts = os.path.join(runs_dir, "mu0.1", "particles.seed=2013", "timeseries.h5")
     if os.path.exists(ts) and 2013 in recs.get("mu0.1", {}):
         q = os.path.join(out, "uniaxial-mu0.1-quicklook.png")
-        subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "tools", "plot_timeseries.py"), ts, "-o", q], check=True)
+        quicklook.plot([ts], q)
         written.append(q)
     return written

@@ -4,8 +4,10 @@
     ts["s_dev"][ts.loading]                 # rows of the loading half-cycle (deform, tau <= 0.5)
     ts.mu, ts.period, ts.v_max, ts.particles
     ts.polar_at(0.5).density                # the polar group nearest to tau = 0.5
+    ts.frame(), ts.polar_frame()            # the same as pandas DataFrames (if pandas is installed)
 
-Every dataset is read into memory once (the files are small: one row per output step).
+Every dataset is read into memory once (the files are small: one row per output step). This is
+the one reader of the time series: the tools read timeseries.h5 only through it.
 """
 import glob
 import os
@@ -33,6 +35,15 @@ class PolarGroup:
 
 def _text(value):
     return value.decode() if isinstance(value, bytes) else str(value)
+
+
+def _pandas():
+    try:
+        import pandas
+    except ImportError:
+        raise ImportError("TimeSeries.frame() needs pandas, which is not installed (pip install pandas, or "
+                          "Debian's python3-pandas); the numpy arrays are ts[name]") from None
+    return pandas
 
 
 def timeseries_path(run):
@@ -71,6 +82,30 @@ class TimeSeries:
 
     def __len__(self):
         return len(self.data["step"])
+
+    # --- pandas (optional) ----------------------------------------------------------------
+    def frame(self):
+        """The datasets as a pandas DataFrame, one row per output step: a column per 1-D dataset,
+        vectors as name_x, name_y, name_z and 3 x 3 tensors as name_xx, name_xy, ... name_zz."""
+        pd = _pandas()
+        cols = {}
+        for k, v in self.data.items():
+            if v.ndim == 1:
+                cols[k] = v
+            elif v.ndim == 2 and v.shape[1] == 3:
+                cols.update(("%s_%s" % (k, a), v[:, i]) for i, a in enumerate("xyz"))
+            elif v.ndim == 3 and v.shape[1:] == (3, 3):
+                cols.update(("%s_%s%s" % (k, a, b), v[:, i, j]) for i, a in enumerate("xyz") for j, b in enumerate("xyz"))
+        return pd.DataFrame(cols)
+
+    def polar_frame(self):
+        """The polar groups as a pandas DataFrame, one row per group and bin (group, tau, step, t,
+        phase, bin, theta, count, density, mean_fn, mean_mobilization)."""
+        pd = _pandas()
+        rows = [(g.name, g.tau, g.step, g.t, g.phase, b, g.theta[b], g.count[b], g.density[b], g.mean_fn[b],
+                 g.mean_mobilization[b]) for g in self.polar for b in range(len(g.theta))]
+        return pd.DataFrame(rows, columns=["group", "tau", "step", "t", "phase", "bin", "theta", "count", "density",
+                                           "mean_fn", "mean_mobilization"])
 
     # --- job parameters -------------------------------------------------------------------
     # The file's job_text is the job file as read, without the command line's --set overrides

@@ -1,0 +1,1 @@
+../../../jobs/slurm/pardem.sbatch
