@@ -30,62 +30,13 @@ shutil.rmtree(work, ignore_errors=True)
 os.makedirs(work)
 
 
-JOB = """
-[job]
-name = "ckpt"
-[particles]
-count = 400
-radius_mean = 1.0
-polydispersity = 1.5
-density = 2000.0
-seed = 3
-[contact]
-kn = 1e5
-kt = 2e4
-gamma_n = 100
-gamma_t = 20
-mu = 0.1
-[damping]
-translational = 100
-rotational = 20
-[time]
-dt_over_tc = 0.02
-[neighbors]
-skin = 0.1
-[output]
-every = 200
-progress_seconds = 0
-particle_files = true
-polar_tau = [0.0, 0.5, 1.0]
-[[phase]]
-name = "gas"
-kind = "gas"
-volume_fraction = 0.3
-velocity = 0.1
-duration = 5.0
-[[phase]]
-name = "compress"
-kind = "isotropic"
-volume_fraction = 0.64
-duration = 40.0
-[[phase]]
-name = "relax"
-kind = "relax"
-duration = 40.0
-[[phase]]
-name = "load"
-kind = "deform"
-volume_fraction_max = 0.74
-period = 100.0
-tau_end = 0.5
-[[phase]]
-name = "unload"
-kind = "deform"
-volume_fraction_max = 0.74
-period = 100.0
-tau_begin = 0.5
-tau_end = 1.0
-"""
+# The short cycle of the folder tests (N = 300, tests/jobs/short-cycle.toml) with its own seed,
+# particle files, and checkpoints at phase ends only (so that a signal's is the only step one).
+JOB = open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "jobs", "short-cycle.toml")).read()
+for old, new in (("seed = 5", "seed = 3"), ("every_steps = 1500", "every_steps = 0"),
+                 ("progress_seconds = 0\n", "progress_seconds = 0\nparticle_files = true\n")):
+    assert old in JOB, old
+    JOB = JOB.replace(old, new)
 job = os.path.join(work, "ckpt.toml")
 open(job, "w").write(JOB)
 
@@ -235,7 +186,7 @@ for what, path, message in cases:
 
 # Branching: unloading only, from the loaded state.
 branch = os.path.join(work, "branch.toml")
-body = JOB.split("[[phase]]")[0].replace("count = 400\nradius_mean = 1.0\npolydispersity = 1.5\n", "")
+body = JOB.split("[[phase]]")[0].replace("count = 300\nradius_mean = 1.0\npolydispersity = 1.5\n", "")
 body = body.replace("[particles]\n", "[particles]\nstart_from = \"ref/checkpoint-load.h5\"\n")
 open(branch, "w").write(body + "[[phase]]" + JOB.split("[[phase]]")[-1])
 r = pardem(branch, "--output", os.path.join(work, "branch-out"))
@@ -257,7 +208,7 @@ with open(lmp, "w") as f:
     f.write("\nVelocities\n\n")
     for r_ in rows:
         f.write("%d %.17g %.17g %.17g %.17g %.17g %.17g\n" % ((int(r_[0]) + 1,) + tuple(r_[5:11])))
-load_only = JOB.split("[[phase]]")[0].replace("count = 400\nradius_mean = 1.0\npolydispersity = 1.5\n", "")
+load_only = JOB.split("[[phase]]")[0].replace("count = 300\nradius_mean = 1.0\npolydispersity = 1.5\n", "")
 load_phase = "[[phase]]" + JOB.split("[[phase]]")[4].replace("tau_end = 0.5", "tau_end = 0.1")
 for name, src in (("csv", os.path.join(ref, "particles-relax.csv")), ("lammps", lmp)):
     path = os.path.join(work, "from-%s.toml" % name)
@@ -269,7 +220,7 @@ check(same_particles(os.path.join(work, "from-csv", "particles-load.csv"), os.pa
 
 # Snapshots with an XDMF sidecar.
 snap = os.path.join(work, "snap")
-r = pardem(job, "--output", snap, "--set", "output.snapshot_every=3000", "--set", "checkpoint.at_phase_end=false")
+r = pardem(job, "--output", snap, "--set", "output.snapshot_every=1000", "--set", "checkpoint.at_phase_end=false")
 check(r.returncode == 0, "run with snapshots")
 xdmf = os.path.join(snap, "snapshots.xdmf")
 check(os.path.exists(xdmf), "snapshots.xdmf written")
@@ -282,11 +233,11 @@ for g in grids:
         fname, dset = item.text.split(":/")
         dims = [int(x) for x in item.attrib["Dimensions"].split()]
         with h5py.File(os.path.join(snap, fname)) as f:
-            ok = ok and list(f[dset].shape) == dims and f.attrs["particles"] == 400
+            ok = ok and list(f[dset].shape) == dims and f.attrs["particles"] == 300
 check(ok, "every XDMF data item names an existing dataset of the stated shape")
 with h5py.File(os.path.join(snap, "snapshots", files[-1])) as f:
     x = f["position"][:]
-    check(np.all(x >= 0) and np.all(x < f.attrs["box"]) and np.array_equal(f["id"][:], np.arange(400)),
+    check(np.all(x >= 0) and np.all(x < f.attrs["box"]) and np.array_equal(f["id"][:], np.arange(300)),
           "snapshot positions inside the box, rows sorted by id")
 
 finish()

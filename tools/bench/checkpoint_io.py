@@ -23,28 +23,10 @@ from pardem_tools.mpienv import env  # tools/bench/pardem_tools: a link to tools
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-GAS = """[job]
-name = "io"
-[particles]
-count = {n}
-radius_mean = 1.0
-polydispersity = 1.5
-density = 2000.0
-seed = 5
-[contact]
-kn = 1e5
-kt = 2e4
-gamma_n = 100
-gamma_t = 20
-mu = 0.1
-[time]
-dt_over_tc = 0.02
-[neighbors]
-skin = 0.1
-[output]
-progress_seconds = 0
-timeseries = false
-[[phase]]
+# The scene of the command-line tests (tests/jobs/short-cycle.toml: particles, contact law, time
+# step), with N = {n} and two phases of its own: a gas, and one step to write a checkpoint after.
+SCENE = os.path.join(ROOT, "tests", "jobs", "short-cycle.toml")
+PHASES = """[[phase]]
 name = "gas"
 kind = "gas"
 volume_fraction = 0.3
@@ -54,6 +36,15 @@ name = "step"
 kind = "relax"
 duration = 0.001
 """
+
+
+def gas_job(n):
+    head = open(SCENE).read().split("[[phase]]")[0]
+    for old, new in (("count = 300", "count = %d" % n), ('name = "short-cycle"', 'name = "io"'),
+                     ("progress_seconds = 0\n", "progress_seconds = 0\ntimeseries = false\n")):
+        assert old in head, old
+        head = head.replace(old, new)
+    return head + PHASES
 
 
 
@@ -108,7 +99,7 @@ def main():
     os.makedirs(args.work, exist_ok=True)
     cases = []
     for n in [int(x) for x in args.sizes.split(",")]:
-        text = GAS.format(n=n)
+        text = gas_job(n)
         cases.append(("gas N=%d" % n, n, prepare(args.work, "gas-%d" % n, text, "checkpoint-gas.h5"), text))
     text = paper_prep_job()
     cases.append(("paper packing N=9261 (contacts)", 9261, prepare(args.work, "paper", text, "checkpoint-relax.h5"), text))
