@@ -33,3 +33,8 @@ set_tests_properties(tools_package PROPERTIES TIMEOUT 300)
 add_test(NAME tools_jamming COMMAND ${_pytest} ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_jamming.py
          --scratch ${CMAKE_CURRENT_BINARY_DIR}/scratch-jamming --binary $<TARGET_FILE:pardem-mpi>)
 set_tests_properties(tools_jamming PROPERTIES TIMEOUT 900)
+# The claim table: each verdict rule passes one synthetic ensemble and fails another, and the
+# report regenerates docs/reproduction.md and summary.json byte for byte from the committed records.
+add_test(NAME tools_claim_rules COMMAND ${_pytest} ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_claim_rules.py
+         --scratch ${CMAKE_CURRENT_BINARY_DIR}/scratch-claims)
+set_tests_properties(tools_claim_rules PROPERTIES TIMEOUT 300)
