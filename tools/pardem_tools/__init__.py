@@ -23,7 +23,8 @@ pardem-jamming (tools/pyproject.toml). Modules:
 - ``ensemble``, ``campaign``, ``report``, ``report_figures``: a realization's record, the campaign
   in parts, the claim table and the ensemble figures (CLI ``tools/pardem-ensemble``);
 - ``jamming``, ``jamming_report``: the jamming point by energy minimisation and its report (CLI
-  ``tools/pardem-jamming``);
+  ``tools/pardem-jamming``); ``jamming_decide``: jammed or not (energy, and isostaticity for a
+  capped step); ``jamming_fits``: the power laws, with phi_J fixed or fitted;
 - ``submit``: Slurm batch scripts from jobs/slurm/pardem.sbatch (CLI ``tools/pardem-submit``);
 - ``quicklook``: S_dev, F_dev, p and C of a few runs in one figure (``tools/plot_timeseries.py``);
 - ``mpienv``: the environment mpirun needs (tools/mpi-env.sh for Python); ``runs``: resuming an

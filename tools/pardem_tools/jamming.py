@@ -9,12 +9,16 @@ unjammed end of the bracket, halves it down to `--resolution`. Then the jammed s
 compressed further to phi_J + dphi for dphi = 1e-4 ... 1e-1 and minimised to force balance
 (max|F|/<f_n> < 1e-10): p(phi), C(phi) and C*(phi).
 
-Jammed or not (decided by a minimisation that ended: converged or unjammed; one that reaches its
-iteration cap continues from its own state): the minimised energy per particle E/N above 1e-16 kn <r>^2 means jammed (O'Hern's
-threshold, V/N > 1e-16 in units of the spring energy: overlaps delta/<r> ~ 1e-8, far below the
-phi resolution of the bisection; above jamming E/N ~ kn <r>^2 (phi - phi_J)^2 stays finite, below
-it the energy relaxes to zero: the bisection's minimisations stop as `unjammed` once E/N is below
-a tenth of the threshold, the minimiser's energy_floor).
+Jammed or not (jamming_decide.py; decided by a minimisation that ended: converged or unjammed; one
+that reaches its iteration cap continues from its own state, up to --continuations times, or
+--near-continuations times for a bisection step that halves a bracket at most --near-end
+resolutions wide, where the minimisations near phi_J are slowest; one still capped after that is
+decided by isostaticity, C* < Z_iso(N') = 6 (1 - 1/N') + 2/N' is unjammed): the minimised energy
+per particle E/N above 1e-16 kn <r>^2 means jammed (O'Hern's threshold, V/N > 1e-16 in units of
+the spring energy: overlaps delta/<r> ~ 1e-8, far below the phi resolution of the bisection;
+above jamming E/N ~ kn <r>^2 (phi - phi_J)^2 stays finite, below it the energy relaxes to zero:
+the bisection's minimisations stop as `unjammed` once E/N is below a tenth of the threshold, the
+minimiser's energy_floor).
 
 Decompression (`decompress`, cheaper at N = 9261): the jammed packing of the paper job's
 frictionless preparation (jobs/prepared/prepare.toml with the seed: dynamic compression to
@@ -34,7 +38,6 @@ contacts, repeatedly, until none is left; C* = 2 contacts / particles of what re
 """
 import argparse
 import json
-import math
 import os
 import subprocess
 import sys
@@ -43,16 +46,18 @@ import time
 import numpy as np
 
 from . import paths
-from .jamming_report import fit_power, report  # noqa: F401  (fit_power: tests and callers find it here too)
+from .jamming_decide import E_JAMMED, decide
+from .jamming_fits import fit_power, linear_zero  # noqa: F401  (fit_power: tests and callers find it here too)
+from .jamming_report import report
 from .mpienv import env
 from .runs import resume_args
 from .timeseries import TimeSeries
 
-E_JAMMED = 1e-16  # E/N / (kn <r>^2) above this: jammed
 DPHI_ABOVE = [1e-4, 1e-3, 1e-2, 1e-1]
 # What jamming.json keeps of each minimised state.
 RECORD_KEYS = ("volume_fraction", "pressure", "coordination", "c_star", "rattlers", "energy", "per_particle", "stop",
-               "residual", "evaluations_total", "iterations", "wall_seconds", "jammed", "decided", "contacts", "dphi")
+               "residual", "evaluations_total", "iterations", "wall_seconds", "jammed", "decided", "decision", "z_iso",
+               "contacts", "dphi")
 
 
 def recorded(state):
@@ -132,13 +137,14 @@ class Protocol:
                              "phase.min.max_iterations=%d" % self.a.max_iterations])
         return 0.0
 
-    def step(self, start, phi, tol, tag, floor=1e-20):
+    def step(self, start, phi, tol, tag, floor=1e-20, continuations=None):
         """Minimised state at phi from `start`; a minimisation that reaches its iteration cap
-        continues from its own state (up to --continuations times): jammed or not is decided
-        only by a minimisation that ended (converged or unjammed)."""
+        continues from its own state (up to `continuations` times, default --continuations): jammed
+        or not is decided by a minimisation that ended (converged or unjammed), or, still capped, by
+        isostaticity (jamming_decide.decide)."""
         base = os.path.join(self.out, "%s-%.7f" % (tag, phi))
         out, wall, evaluations = base, 0.0, 0
-        for k in range(self.a.continuations + 1):
+        for k in range((self.a.continuations if continuations is None else continuations) + 1):
             wall += self.minimise(start, phi, tol, out, floor)
             s = state_of(out)
             evaluations += s["evaluations"]
@@ -147,16 +153,21 @@ class Protocol:
             start, out = os.path.join(out, "checkpoint-min.h5"), base + "-c%d" % (k + 1)
         s["evaluations_total"] = evaluations
         s["per_particle"] = s["energy"] / s["n"] / (self.kn * s["r_mean"] ** 2)
-        s["decided"] = s["stop"] in ("converged", "unjammed")
-        s["jammed"] = s["per_particle"] > E_JAMMED
+        decide(s, s["n"])
         s["checkpoint"] = os.path.join(out, "checkpoint-min.h5")
         s["run_seconds"] = wall
         print("  phi = %.7f  %-9s E/N = %.3g kn r^2  p = %.4g  C = %.3f  C* = %.3f  (%s, %d evaluations, %.0f s)%s" %
               (phi, "jammed" if s["jammed"] else "unjammed", s["per_particle"], s["pressure"], s["coordination"],
-               s["c_star"], s["stop"], evaluations, wall, "" if s["decided"] else "  UNDECIDED: counted as jammed"),
+               s["c_star"], s["stop"], evaluations, wall, self.capped_note(s)),
               flush=True)
         self.log.append(s)
         return s
+
+    @staticmethod
+    def capped_note(s):
+        if s["decision"] == "isostaticity":
+            return "  capped: C* < Z_iso = %.5f, unjammed by isostaticity" % s["z_iso"]
+        return "" if s["decided"] else "  UNDECIDED (capped, C* >= Z_iso = %.5f): counted by its energy" % s["z_iso"]
 
     PREPARE_JOB, PREPARED = "jobs/jamming/prepare.toml", "checkpoint-start.h5"  # the starting state
 
@@ -170,13 +181,18 @@ class Protocol:
 
     def bisect(self, lo, hi, start_from_jammed):
         """Halve the bracket (lo unjammed, hi jammed) down to --resolution; each step starts from
-        the bracket's unjammed end (compression) or its jammed end (decompression)."""
+        the bracket's unjammed end (compression) or its jammed end (decompression). Near the end
+        (a bracket at most --near-end resolutions wide) a step may continue --near-continuations
+        times: there the minimisations are slowest (seed 2020 at N = 9261 was still capped after 4
+        runs of 50000 iterations)."""
         while hi["volume_fraction"] - lo["volume_fraction"] > self.a.resolution:
+            near = hi["volume_fraction"] - lo["volume_fraction"] <= self.a.near_end * self.a.resolution
             mid = 0.5 * (hi["volume_fraction"] + lo["volume_fraction"])
             if start_from_jammed:
                 mid = round(mid, 10)
             start = (hi if start_from_jammed else lo)["checkpoint"]
-            s = self.step(start, mid, self.a.bisect_tolerance, "bisect", E_JAMMED / 10)
+            s = self.step(start, mid, self.a.bisect_tolerance, "bisect", E_JAMMED / 10,
+                          self.a.near_continuations if near else None)
             if s["jammed"]:
                 hi = s
             else:
@@ -251,32 +267,27 @@ class Decompression(Protocol):
                         key=lambda s: s["volume_fraction"])
         for s in jammed:
             s["dphi"] = s["volume_fraction"] - phi_j
-        fit = [s for s in jammed if s["volume_fraction"] <= hi["volume_fraction"] + a.fit_range]
-        extrap = None
-        if len(fit) >= 3:
-            x = np.array([s["volume_fraction"] for s in fit])
-            y = np.array([s["pressure"] for s in fit])
-            A = np.vstack([x, np.ones_like(x)]).T
-            slope, icpt = np.linalg.lstsq(A, y, rcond=None)[0]
-            s2 = float(np.sum((y - A @ [slope, icpt]) ** 2)) / max(len(x) - 2, 1)
-            cov = s2 * np.linalg.inv(A.T @ A)
-            root = -icpt / slope  # var of the root by the delta method
-            g = np.array([icpt / slope ** 2, -1.0 / slope])
-            extrap = {"phi_J": float(root), "se": float(math.sqrt(g @ cov @ g)), "points": len(fit),
-                      "slope": float(slope)}
+        extrap = linear_zero([s for s in jammed if s["volume_fraction"] <= hi["volume_fraction"] + a.fit_range])
         print("seed %d: phi_J = %.6f +- %.1e (bracket)%s; %.0f s" % (
             a.seed, phi_j, half, "" if extrap is None else ", linear p(phi) -> %.6f +- %.1e (%d points)" % (
                 extrap["phi_J"], extrap["se"], extrap["points"]), time.time() - t0), flush=True)
         rec = {"seed": a.seed, "count": a.count, "polydispersity": 1.5, "solver": a.solver,
                "protocol": "decompression", "start": start, "phi_J": phi_j, "phi_J_half_bracket": half,
                "unjammed_below": lo["volume_fraction"], "jammed_above": hi["volume_fraction"],
-               "phi_J_linear_p": extrap, "energy_threshold_per_particle": E_JAMMED,
+               "phi_J_linear_p": extrap, "fit_range": a.fit_range, "energy_threshold_per_particle": E_JAMMED,
                "wall_seconds": time.time() - t0,
                "steps": [recorded(s) for s in self.log],
                "above": [recorded(s) for s in jammed]}
         with open(os.path.join(self.out, "jamming.json"), "w") as f:
             json.dump(rec, f, indent=1)
         return rec
+
+
+def near_options(p):
+    p.add_argument("--near-end", type=float, default=4.0,
+                   help="a bisection step halving a bracket at most this many --resolution wide is near the end")
+    p.add_argument("--near-continuations", type=int, default=7,
+                   help="runs after one that reached its cap, near the bracket's end (then: isostaticity decides)")
 
 
 def main(argv=None):
@@ -292,6 +303,7 @@ def main(argv=None):
     r.add_argument("--solver", default="lmvm")
     r.add_argument("--max-iterations", type=int, default=50000, help="per minimisation run")
     r.add_argument("--continuations", type=int, default=3, help="runs after one that reached its cap")
+    near_options(r)
     r.add_argument("--bisect-tolerance", type=float, default=1e-6)
     r.add_argument("--force-tolerance", type=float, default=1e-10, help="above jamming")
     r.add_argument("--above", type=int, default=len(DPHI_ABOVE), help="how many of the points above phi_J")
@@ -313,16 +325,19 @@ def main(argv=None):
     d.add_argument("--solver", default="lmvm")
     d.add_argument("--max-iterations", type=int, default=50000, help="per minimisation run")
     d.add_argument("--continuations", type=int, default=3, help="runs after one that reached its cap")
+    near_options(d)
     d.add_argument("--bisect-tolerance", type=float, default=1e-6)
     d.add_argument("--ranks", type=int, default=1)
     d.add_argument("--nice", type=int, default=10)
     d.add_argument("--binary", default=None)
     q = sub.add_parser("report", help="phi_J over seeds and the fits")
-    q.add_argument("dirs", nargs="+")
+    q.add_argument("dirs", nargs="*", help="run folders (or their jamming.json)")
+    q.add_argument("--from-json", action="append", default=[],
+                   help="the records of an earlier report's .json (the committed results), re-reported")
     q.add_argument("-o", "--output", default=None)
     a = ap.parse_args(argv)
     if a.cmd == "report":
-        report(a.dirs, a.output)
+        report(a.dirs, a.output, a.from_json)
         return 0
     root = paths.checkout("pardem-jamming")  # job files; defaults of --out and --binary
     a.binary = a.binary or os.path.join(root, "build/bin/pardem-mpi")

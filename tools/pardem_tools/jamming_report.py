@@ -1,6 +1,8 @@
-"""The report of tools/pardem-jamming (``report DIR...``): phi_J over seeds for each protocol, and the
-power laws above it, p ~ (phi - phi_J)^alpha and C* - 6 ~ (phi - phi_J)^beta, pooled and per seed
-(docs/jamming.md; the protocols are in jamming.py)."""
+"""The report of tools/pardem-jamming (``report DIR...``, or ``report --from-json FILE`` from an
+earlier report's records): phi_J over seeds for each protocol, and the power laws above it,
+p ~ (phi - phi_J)^alpha and C* - 6 ~ (phi - phi_J)^beta, pooled and per seed, with phi_J the
+bracket's centre and with phi_J fitted, and C* - 6 ~ p^gamma, which needs no phi_J
+(docs/jamming.md; the protocols are in jamming.py, the decisions in jamming_decide.py)."""
 import json
 import math
 import os
@@ -8,21 +10,16 @@ import sys
 
 import numpy as np
 
-
-def fit_power(x, y):
-    """y = A x^b by least squares in log-log: (b, standard error of b, A)."""
-    lx, ly = np.log(np.asarray(x)), np.log(np.asarray(y))
-    A = np.vstack([lx, np.ones_like(lx)]).T
-    coef = np.linalg.lstsq(A, ly, rcond=None)[0]
-    n = len(lx)
-    resid = ly - A @ coef
-    s2 = float(resid @ resid) / max(n - 2, 1)
-    cov = s2 * np.linalg.inv(A.T @ A)
-    return float(coef[0]), float(math.sqrt(cov[0, 0])), float(math.exp(coef[1]))
+from .jamming_decide import redecide
+from .jamming_fits import fit_power, fit_power_free
 
 
-def report(paths, out):
+def load(paths, from_json):
+    """The records: each run folder's jamming.json, then the records of earlier reports' .json."""
     recs = []
+    for f in from_json:
+        with open(f) as fh:
+            recs += json.load(fh)["records"]
     for p in paths:
         f = p if p.endswith(".json") else os.path.join(p, "jamming.json")
         if not os.path.isfile(f):
@@ -33,13 +30,19 @@ def report(paths, out):
         if os.path.isabs(rec.get("start") or ""):  # shown relative to the seeds' folder: no machine's paths in a committed report
             rec["start"] = os.path.relpath(rec["start"], os.path.dirname(os.path.dirname(os.path.abspath(f))))
         recs.append(rec)
+    return recs
+
+
+def report(paths, out, from_json=()):
+    recs = load(paths, from_json)
     if not recs:
         sys.exit("no jamming.json under " + " ".join(paths))
     lines, summary = [], {}
     for protocol in ("compression", "decompression"):
         sel = [r for r in recs if r.get("protocol", "compression") == protocol]
         if sel:
-            text, summary[protocol] = protocol_report(sel, protocol)
+            notes = [n for r in sel for n in redecide(r)]  # before anything is computed from the brackets
+            text, summary[protocol] = protocol_report(sel, protocol, notes)
             lines += text
     text = "\n".join(lines) + "\n"
     if out:
@@ -123,12 +126,21 @@ def per_seed_fits(recs, fits):
              " ".join("%.3f" % v for v in al), " ".join("%.3f" % v for v in be)), ""]
 
 
-def protocol_report(recs, protocol):
+def capped_lines(notes):
+    if not notes:
+        return []
+    return ["", "Steps still at the iteration cap after their continuations, decided by isostaticity (a jammed "
+            "periodic packing of N' non-rattlers has C* >= Z_iso(N') = 6 (1 - 1/N') + 2/N', Goodrich, Liu & Nagel, "
+            "PRL 109, 095704 (2012); below it: unjammed; at or above it the energy decides, undecided):", ""] + \
+        ["- " + n for n in notes]
+
+
+def protocol_report(recs, protocol, notes=()):
     phis = np.array([r["phi_J"] for r in recs])
     n = len(phis)
     down = protocol == "decompression"
     lines = ["# phi_J of N = %d, w = 1.5, mu = 0, %s protocol (tools/pardem-jamming report)" %
-             (recs[0]["count"], protocol), ""] + seed_table(recs, down)
+             (recs[0]["count"], protocol), ""] + seed_table(recs, down) + capped_lines(notes)
     mean, sem, sd = mean_sem(phis)
     summary = {"phi_J": phis.tolist(), "mean": mean, "sem": sem, "sd": sd, "seeds": [r["seed"] for r in recs]}
     lines += ["", "phi_J = %.5f +- %.5f (mean +- standard error over %d seeds; standard deviation %.5f)" %
@@ -158,5 +170,60 @@ def protocol_report(recs, protocol):
                   "C* - 6 ~ (phi - phi_J)^beta: beta = %.3f +- %.3f, prefactor %.2f" %
                   (fits["beta"][0], fits["beta"][1], fits["beta"][2]), ""]
         lines += per_seed_fits(recs, fits)
+        lines += free_fits(recs, fits)
     summary["fits"] = fits
     return lines, summary
+
+
+def free_fit_row(r):
+    """One seed's fits that do not take phi_J from the bracket: p = A (phi - phi_J)^alpha and
+    C* - 6 = B (phi - phi_J)^beta with phi_J free (C_J = 6 fixed: Z_iso(N') is below 6 by 4/N' ~ 4e-4,
+    under 2 % of the smallest C* - 6), and C* - 6 = K p^gamma. None below 4 jammed points."""
+    own = sorted((s for s in r["above"] if jammed(s)), key=lambda s: s["volume_fraction"])
+    if len(own) < 4:
+        return None
+    phi = [s["volume_fraction"] for s in own]
+    p, dc = [s["pressure"] for s in own], [s["c_star"] - 6.0 for s in own]
+    fp, fc = fit_power_free(phi, p), fit_power_free(phi, dc)
+    gamma, gamma_se, K = fit_power(p, dc)
+    # a capped step against this seed's C*(p): a jammed state at its pressure would have C* = 6 + K p^gamma
+    capped = [{"volume_fraction": s["volume_fraction"], "pressure": s["pressure"], "c_star": s["c_star"],
+               "c_star_jammed": 6.0 + K * s["pressure"] ** gamma}
+              for s in r["steps"] if s["stop"] == "max_iterations" and s["pressure"] > 0]
+    return {"seed": r["seed"], "p": fp, "c_star": fc, "gamma": gamma, "gamma_se": gamma_se, "K": K,
+            "capped": capped}
+
+
+def free_fits(recs, fits):
+    """The per-seed table of free_fit_row and the means over the seeds; adds fits["free_phi_J"]."""
+    rows = [q for q in (free_fit_row(r) for r in recs) if q]
+    if not rows:
+        return []
+    lines = ["phi_J fitted (least squares in log, 3 parameters per seed; +- standard errors from the Jacobian, "
+             "phi_J's 68 % profile-likelihood interval in brackets; C_J = 6 fixed) and C* - 6 = K p^gamma:", "",
+             "| seed | points | phi_J (p fit) | alpha | A | phi_J (C* fit) | beta | B | gamma | K |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for q in rows:
+        fp, fc = q["p"], q["c_star"]
+        lines.append("| %d | %d | %.6f +- %.1e [%.6f, %.6f] | %.3f +- %.3f | %.0f | %.6f +- %.1e | %.3f +- %.3f "
+                     "| %.2f | %.4f +- %.4f | %.4f |" % (
+                         q["seed"], fp["points"], fp["phi_J"], fp["phi_J_se"], fp["phi_J_interval"][0],
+                         fp["phi_J_interval"][1], fp["alpha"], fp["alpha_se"], fp["A"], fc["phi_J"], fc["phi_J_se"],
+                         fc["alpha"], fc["alpha_se"], fc["A"], q["gamma"], q["gamma_se"], q["K"]))
+    means = {}
+    for key, values in (("phi_J", [q["p"]["phi_J"] for q in rows]), ("alpha", [q["p"]["alpha"] for q in rows]),
+                        ("beta", [q["c_star"]["alpha"] for q in rows]), ("gamma", [q["gamma"] for q in rows]),
+                        ("beta_over_alpha", [q["c_star"]["alpha"] / q["p"]["alpha"] for q in rows])):
+        m, se, sd = mean_sem(values)
+        means[key] = {"values": values, "mean": m, "sem": se, "sd": sd}
+    fits["free_phi_J"] = {"seeds": rows, "means": means}
+    lines += ["", "over %d seeds (mean +- standard error): phi_J = %.6f +- %.6f, alpha = %.3f +- %.3f, "
+              "beta = %.3f +- %.3f, beta / alpha = %.3f +- %.3f, gamma = %.4f +- %.4f" % (
+                  len(rows), means["phi_J"]["mean"], means["phi_J"]["sem"], means["alpha"]["mean"],
+                  means["alpha"]["sem"], means["beta"]["mean"], means["beta"]["sem"],
+                  means["beta_over_alpha"]["mean"], means["beta_over_alpha"]["sem"], means["gamma"]["mean"],
+                  means["gamma"]["sem"]), ""]
+    lines += ["capped step of seed %d at phi = %.7f: p = %.4g, C* = %.4f; a jammed state of that seed at that p "
+              "has C* = 6 + K p^gamma = %.4f" % (q["seed"], c["volume_fraction"], c["pressure"], c["c_star"],
+                                                  c["c_star_jammed"]) for q in rows for c in q["capped"]]
+    return lines + ([""] if lines[-1] else [])
