@@ -1,7 +1,6 @@
 // Checkpoint files: see include/pardem/io/checkpoint.hpp and docs/checkpoints.md for the schema.
 #include "pardem/io/checkpoint.hpp"
 
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -10,13 +9,13 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <stdexcept>
 
 #include "checkpoint_guard.hpp"
 #include "hdf5_util.hpp"
 #include "pardem/core/error.hpp"
 #include "pardem/core/log.hpp"
+#include "pardem/io/input_file.hpp"
 #include "pardem/parallel/redistribute.hpp"
 
 namespace pardem::io {
@@ -186,13 +185,27 @@ ContactColumns contact_columns(const Comm& comm, std::vector<HistoryRecord> reco
   return c;
 }
 
+// Before anything is allocated for them: the datasets are stored whole (contiguous, not
+// compressed), so the file holds at least their bytes. Ids are 32-bit.
+void check_counts(std::int64_t N, std::int64_t M, std::int64_t file_size) {
+  const double data = static_cast<double>(N) * row_bytes() + static_cast<double>(M) * kContactBytes;
+  if (N > 4294967295LL || M > 4294967295LL * 64 || data > static_cast<double>(file_size))
+    throw std::runtime_error(
+        format("the header says %lld particles and %lld contacts (%.0f bytes of data), the file "
+               "has %lld bytes: it is truncated or damaged",
+               static_cast<long long>(N), static_cast<long long>(M), data, static_cast<long long>(file_size)));
+}
+
 }  // namespace
 
 bool is_hdf5_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+  std::string why;
+  const int fd = open_input(path, why);  // (a FIFO or a device is none, and is not waited for)
+  if (fd < 0) return false;
   char sig[8] = {0};
-  in.read(sig, 8);
-  return in.gcount() == 8 && std::memcmp(sig, "\x89HDF\r\n\x1a\n", 8) == 0;
+  const bool read = ::read(fd, sig, 8) == 8;
+  close(fd);
+  return read && std::memcmp(sig, "\x89HDF\r\n\x1a\n", 8) == 0;
 }
 
 CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunState state, std::vector<ParticleRow> rows,
@@ -281,8 +294,9 @@ CheckpointIO read_checkpoint(const Comm& comm, const std::string& path, RunState
                              std::vector<HistoryRecord>& records) {
   const double t0 = now();
   auto fail = [&](const std::string& why) -> Error { return Error(path + ": " + why, kExitCheckpoint); };
-  struct stat st;
-  if (stat(path.c_str(), &st) != 0) throw fail("cannot open checkpoint: no such file");
+  std::int64_t size = 0;
+  const std::string why = input_file_problem(path, &size);
+  if (!why.empty()) throw fail("cannot open checkpoint: " + why);
   if (!is_hdf5_file(path)) throw fail("not a pardem-mpi checkpoint: not an HDF5 file");
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // our messages, not HDF5's error stack
   Handle file = h5::open_parallel(comm, path);
@@ -307,6 +321,7 @@ CheckpointIO read_checkpoint(const Comm& comm, const std::string& path, RunState
       read_state(g.get(), state);
     }
     const std::int64_t N = state.particles, M = state.contacts;
+    check_counts(N, M, size);
     for (const char* g : {"particles", "contacts"})
       if (H5Lexists(file.get(), g, H5P_DEFAULT) <= 0)
         throw std::runtime_error(std::string("group '") + g + "' is missing");

@@ -7,6 +7,8 @@ namespace pardem::io::h5 {
 
 namespace {
 
+constexpr size_t kMaxStringAttribute = 64 << 20;
+
 void check(herr_t e, const std::string& what) {
   if (e < 0) throw std::runtime_error(what);
 }
@@ -139,7 +141,10 @@ std::string read_string_attribute(hid_t obj, const char* name) {
     throw std::runtime_error(std::string("attribute '") + name + "' is not a string");
   if (H5Tis_variable_str(type.get()) > 0)
     throw std::runtime_error(std::string("attribute '") + name + "' is a variable-length string");
+  // (A damaged size must not allocate without bound: what we write is the job text, a few kB.)
   const size_t n = H5Tget_size(type.get());
+  if (n > kMaxStringAttribute)
+    throw std::runtime_error(std::string("attribute '") + name + "' claims " + std::to_string(n) + " bytes");
   std::string s(n, '\0');
   check(H5Aread(a.get(), type.get(), s.data()), std::string("cannot read attribute ") + name);
   while (!s.empty() && s.back() == '\0') s.pop_back();

@@ -3,17 +3,20 @@
 // that one run reports everything wrong with a job file.
 #include "pardem/io/job.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <climits>
 #include <filesystem>
-#include <fstream>
 #include <map>
-#include <sstream>
 #include <tuple>
 
 #include "job_context.hpp"
 #include "job_schema.hpp"
 #include "pardem/core/error.hpp"
+#include "pardem/core/log.hpp"
+#include "pardem/io/input_file.hpp"
+#include "petsc_options.hpp"
 
 namespace pardem::io {
 
@@ -168,6 +171,17 @@ void check_deform(Context& c, const std::string& label, PhaseSpec& p) {
   p.duration = (p.tau_end - p.tau_begin) * p.period;
 }
 
+// The keys of the TAO solvers: petsc_options is solver settings only (petsc_options.cpp).
+void check_tao_keys(Context& c, const std::string& label, const PhaseSpec& p) {
+  const std::string options = label + ".petsc_options";
+  for (const std::string& key : {options, label + ".solver_view"}) {
+    if (c.given(key) && p.solver == "fire" && (key == options || p.solver_view))
+      c.report(c.locate(key), key, "is read by the TAO solvers (lmvm, bncg) only; solver is 'fire'");
+  }
+  if (c.given(options) && c.valid(options))
+    for (const std::string& why : petsc_option_problems(p.petsc_options)) c.report(c.locate(options), options, why);
+}
+
 PhaseSpec read_phase(Context& c, const toml::table& t, const std::string& label) {
   PhaseSpec p;
   p.line = static_cast<int>(t.source().begin.line);
@@ -186,10 +200,7 @@ PhaseSpec read_phase(Context& c, const toml::table& t, const std::string& label)
              phase_title(label) + " is of kind '" + phase_kind_name(*kind) + "', which takes: " + join(takes, ", "));
   read_keys(c, label, &t, specs, p);
   if (*kind == PhaseKind::Deform) check_deform(c, label, p);
-  if (*kind == PhaseKind::Minimize && c.given(label + ".petsc_options") && p.solver == "fire") {
-    c.report(c.locate(label + ".petsc_options"), label + ".petsc_options",
-             "is read by the TAO solvers (lmvm, bncg) only; solver is 'fire'");
-  }
+  if (*kind == PhaseKind::Minimize) check_tao_keys(c, label, p);
   return p;
 }
 
@@ -284,6 +295,8 @@ void check_combinations(Context& c, Job& job) {
         "must be <= 2 * particles.radius_mean = " + number_text(2 * r) + ", got " + number_text(job.neighbors.skin));
   }
   if (!c.given("job.output")) job.output_dir = "run/" + job.name;
+  if (job.name == "." || job.name == "..")
+    c.report(c.locate("job.name"), "job.name", "must not be '.' or '..' (the default output folder is run/<name>)");
   check_minimize(c, job);
   // (The rebalance keys are ignored by the grid: a job can switch kinds with --set alone.)
   if (job.decomposition.kind == "metis" && c.given("decomposition.grid"))
@@ -292,15 +305,22 @@ void check_combinations(Context& c, Job& job) {
 }
 
 // The [[phase]] tables by name.
+// A regular file of at most 1 MiB: a device or a pipe given as the job would be read without
+// end (or wait for a writer).
 std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::error_code ec;
-  if (!in || std::filesystem::is_directory(path, ec)) {
-    throw JobError(path + ": cannot open job file");
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
+  constexpr std::size_t kMaxJobBytes = 1 << 20;
+  std::string why;
+  const int fd = open_input(path, why);
+  if (fd < 0) throw JobError(path + ": cannot open job file" + (why == "no such file" ? "" : ": " + why));
+  std::string text;
+  char buffer[65536];
+  for (ssize_t n; text.size() <= kMaxJobBytes && (n = read(fd, buffer, sizeof buffer)) > 0;)
+    text.append(buffer, static_cast<std::size_t>(n));
+  close(fd);
+  if (text.size() > kMaxJobBytes)
+    throw JobError(path +
+                   format(": cannot read job file: more than %zu bytes (a job file is at most 1 MiB)", kMaxJobBytes));
+  return text;
 }
 
 toml::table parse_text(const std::string& text, const std::string& path) {

@@ -256,6 +256,8 @@ const std::vector<KeySpec<PhaseSpec>>& phase_keys() {
        [](P p, V v) { p.energy_floor = v.x; }, kMinimize},
       {"phase", "petsc_options", Type::String, kAny, Need::Optional, "\"\"", [](P p, V v) { p.petsc_options = v.s; },
        kMinimize},
+      {"phase", "solver_view", Type::Bool, kAny, Need::Optional, "false", [](P p, V v) { p.solver_view = v.b; },
+       kMinimize},
       // default 0: half the neighbor cutoff, r_max + skin / 2 (plan.cpp)
       {"phase", "migrate_distance", Type::Float, kPositive, Need::Optional, nullptr,
        [](P p, V v) { p.migrate_distance = v.x; }, kMinimize},

@@ -12,7 +12,9 @@
 
 #include "pardem/core/error.hpp"
 #include "pardem/core/log.hpp"
+#include "pardem/io/input_file.hpp"
 #include "pardem/io/particle_file.hpp"
+#include "particle_ids.hpp"
 
 namespace pardem::io {
 
@@ -57,7 +59,6 @@ bool to_int(const std::string& s, long long& v) {
 enum class Section { Header, Atoms, Velocities, Skipped };
 
 struct Velocity {
-  int line;
   GlobalId id;
   Vec3 v, w;
 };
@@ -69,10 +70,12 @@ struct Velocity {
            join(w, 0) + "'");
 }
 
-// One pass over the file, line by line; finish() checks what only the whole file can tell.
+// One pass over the file, line by line (read_share calls it once or twice); finish() checks what
+// only the whole file can tell.
 class Reader {
  public:
-  explicit Reader(const std::string& path) : path_(path) {}
+  Reader(const std::string& path, std::int64_t size, Keep keep, IdLines* ids)
+      : path_(path), size_(size), keep_(std::move(keep)), ids_(ids) {}
 
   void line(int no, const std::string& text) {
     line_ = no;
@@ -107,23 +110,27 @@ class Reader {
 
   ParticleSet finish() {
     if (section_ == Section::Header) check_header();
+    IdLines::Repeat twice;
+    if (ids_ && ids_->sort_and_find_repeat(twice))
+      fail(twice.line, format("id %u appears twice (first on line %d)", twice.id, twice.first));
     if (!atoms_line_) fail("no Atoms section");
-    if (static_cast<long long>(set_.particles.size()) != atoms_)
-      fail(atoms_line_, format("the Atoms section has %zu atoms, the header (line %d) declares %lld",
-                               set_.particles.size(), seen_["atoms"], atoms_));
-    if (set_.particles.empty()) fail(atoms_line_, "no particles");
-    if (velocities_line_ && velocities_.size() != set_.particles.size())
-      fail(velocities_line_, format("the Velocities section has %zu lines for %lld atoms (header line %d): one per "
+    if (set_.total != atoms_)
+      fail(atoms_line_, format("the Atoms section has %lld atoms, the header (line %d) declares %lld",
+                               static_cast<long long>(set_.total), seen_["atoms"], atoms_));
+    if (set_.total == 0) fail(atoms_line_, "no particles");
+    if (velocities_line_ && velocities_read_ != set_.total)
+      fail(velocities_line_, format("the Velocities section has %lld lines for %lld atoms (header line %d): one per "
                                     "atom is needed",
-                                    velocities_.size(), atoms_, seen_["atoms"]));
-    std::map<GlobalId, int> given;  // id -> line of its velocity
+                                    velocities_read_, atoms_, seen_["atoms"]));
+    if (ids_) check_velocity_ids();
+    std::vector<std::pair<GlobalId, size_t>> kept(set_.particles.size());  // id -> index in set_
+    for (size_t k = 0; k < kept.size(); ++k) kept[k] = {set_.particles[k].id, k};
+    std::sort(kept.begin(), kept.end());
     for (const auto& v : velocities_) {
-      const auto it = atom_of_.find(v.id);
-      if (it == atom_of_.end()) fail(v.line, format("velocity for id %u, which is not in the Atoms section", v.id));
-      const auto [first, fresh] = given.emplace(v.id, v.line);
-      if (!fresh) fail(v.line, format("second velocity for id %u (first on line %d)", v.id, first->second));
-      set_.particles[it->second.first].v = v.v;
-      set_.particles[it->second.first].w = v.w;
+      const auto it = std::lower_bound(kept.begin(), kept.end(), std::make_pair(v.id, size_t{0}));
+      if (it == kept.end() || it->first != v.id) throw Error(path_ + ": internal: a velocity without its atom");
+      set_.particles[it->second].v = v.v;
+      set_.particles[it->second].w = v.w;
     }
     set_.box = hi_ - lo_;
     return std::move(set_);
@@ -132,6 +139,24 @@ class Reader {
  private:
   [[noreturn]] void fail(const std::string& what) const { io::fail(path_, line_, what); }
   [[noreturn]] void fail(int line, const std::string& what) const { io::fail(path_, line, what); }
+
+  // One velocity per atom (the counts agree): refuses the first line, in file order, of a
+  // velocity for an id that is no atom's, or of a second velocity for an id.
+  void check_velocity_ids() {
+    velocity_ids_.sort();
+    int line = 0;
+    std::string what;
+    velocity_ids_.each_id([&](GlobalId id, int first, int second) {
+      if (!ids_->contains(id) && (line == 0 || first < line)) {
+        line = first;
+        what = format("velocity for id %u, which is not in the Atoms section", id);
+      } else if (ids_->contains(id) && second > 0 && (line == 0 || second < line)) {
+        line = second;
+        what = format("second velocity for id %u (first on line %d)", id, first);
+      }
+    });
+    if (line > 0) fail(line, what);
+  }
 
   void section(const std::string& name, const std::string& comment) {
     if (section_ == Section::Header) check_header();
@@ -227,6 +252,12 @@ class Reader {
         fail(std::string("the header has no '") + need + "' line" +
              (seen_.empty() ? " (not a LAMMPS data file?)" : ""));
     if (types_ < 1) fail(seen_.at("atom types"), "'atom types' must be at least 1");
+    // Before any atom is read: the shortest atom line is "1 1 1 1 0 0 0\n".
+    constexpr long long kShortestAtom = 14;
+    if (atoms_ > size_ / kShortestAtom)
+      fail(seen_.at("atoms"), format("%lld atoms need at least %lld bytes each, the file has %lld bytes: it is not "
+                                     "what its header says (truncated?)",
+                                     atoms_, kShortestAtom, static_cast<long long>(size_)));
   }
 
   void atom(const std::vector<std::string>& w) {
@@ -235,7 +266,7 @@ class Reader {
           format("%zu columns; atom_style sphere has 7 (id type diameter density x y z) or 10 (with image "
                  "flags ix iy iz)",
                  w.size()));
-    if (static_cast<long long>(set_.particles.size()) == atoms_)
+    if (set_.total == atoms_)
       fail(format("more atoms than the header (line %d) declares (%lld)", seen_["atoms"], atoms_));
     ParticleRecord r;
     r.id = id(w);
@@ -249,17 +280,20 @@ class Reader {
     if (!(r.density > 0)) fail("column 'density': '" + w[3] + "' must be > 0");
     r.x = Vec3(number(w, 4, "x"), number(w, 5, "y"), number(w, 6, "z")) - lo_;
     for (size_t k = 7; k < w.size(); ++k) integer(w, k, k == 7 ? "ix" : k == 8 ? "iy" : "iz");  // checked, unused
-    const auto [it, fresh] = atom_of_.emplace(r.id, std::make_pair(set_.particles.size(), line_));
-    if (!fresh) fail(format("id %u appears twice (first on line %d)", r.id, it->second.second));
-    set_.particles.push_back(r);
+    ++set_.total;
+    if (ids_) ids_->add(r.id, line_);
+    if (keep_(r.id)) set_.particles.push_back(r);
   }
 
   // Matched by id in finish(): the section may come before Atoms.
   void velocity(const std::vector<std::string>& w) {
     if (w.size() != 7)
       fail(format("%zu columns; atom_style sphere velocities have 7 (id vx vy vz wx wy wz)", w.size()));
-    velocities_.push_back({line_, id(w), Vec3(number(w, 1, "vx"), number(w, 2, "vy"), number(w, 3, "vz")),
-                           Vec3(number(w, 4, "wx"), number(w, 5, "wy"), number(w, 6, "wz"))});
+    const Velocity v{id(w), Vec3(number(w, 1, "vx"), number(w, 2, "vy"), number(w, 3, "vz")),
+                     Vec3(number(w, 4, "wx"), number(w, 5, "wy"), number(w, 6, "wz"))};
+    ++velocities_read_;
+    if (ids_) velocity_ids_.add(v.id, line_);
+    if (keep_(v.id)) velocities_.push_back(v);
   }
 
   double number(const std::vector<std::string>& w, size_t k, const char* col) const {
@@ -279,34 +313,32 @@ class Reader {
   }
 
   const std::string& path_;
+  std::int64_t size_;  // of the file
+  Keep keep_;
+  IdLines* ids_;  // (the checking pass) every atom's id and line
+  IdLines velocity_ids_;
+  long long velocities_read_ = 0;
   int line_ = 0;
   Section section_ = Section::Header;
   std::map<std::string, int> seen_;  // header keyword -> its line
   long long atoms_ = -1, types_ = -1;
   Vec3 lo_ = Vec3::Zero(), hi_ = Vec3::Zero();
-  ParticleSet set_;
-  std::map<GlobalId, std::pair<size_t, int>> atom_of_;  // id -> (index in set_, line)
-  std::vector<Velocity> velocities_;
+  ParticleSet set_;                   // the atoms kept; total counts all
+  std::vector<Velocity> velocities_;  // of the atoms kept
   int atoms_line_ = 0, velocities_line_ = 0;
 };
 
 }  // namespace
 
-ParticleSet read_lammps_data(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open particle file", kExitCheckpoint);
-  Reader reader(path);
-  int no = 0;
-  for (std::string text; std::getline(in, text);) {
-    ++no;
-    // A NUL or other control byte means no text file at all (a checkpoint, an executable, ...).
-    for (const char c : text)
-      if (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\r' && c != '\f' && c != '\v')
-        fail(path, no, "binary content: not a LAMMPS data file");
-    if (no > 1) reader.line(no, text);  // line 1 is the title
-  }
-  if (no == 0) fail(path, 1, "empty file: not a LAMMPS data file");
-  return reader.finish();
+ParticleSet read_lammps_data(const std::string& path, Share share) {
+  return read_share(path, share, [&](Keep keep, IdLines* ids) {
+    LineReader in(path, "a LAMMPS data file");
+    Reader reader(path, in.size(), std::move(keep), ids);
+    for (std::string text; in.next(text);)
+      if (in.number() > 1) reader.line(in.number(), text);  // line 1 is the title
+    if (in.number() == 0) fail(path, 1, "empty file: not a LAMMPS data file");
+    return reader.finish();
+  });
 }
 
 void write_lammps_data(const std::string& path, const ParticleSet& set, double density) {

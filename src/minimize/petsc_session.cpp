@@ -29,13 +29,17 @@ void ensure_petsc() {
   int mpi_up = 0;
   MPI_Initialized(&mpi_up);
   if (!mpi_up) throw Error("PETSc: MPI must be initialised first");
-  // Options that govern PetscInitialize itself must be in the database before it runs.
+  // PetscInitialize reads PETSC_OPTIONS, PETSC_OPTIONS_YAML, ~/.petscrc, ./.petscrc and ./petscrc
+  // into the options database, and acts on some of them at once (-history, -log_view,
+  // -start_in_debugger): none may reach it behind the job's back (issue 34). -skip_petscrc counts
+  // only among the arguments, and there -no_signal_handler governs PetscInitialize itself.
+  ignored_petsc_environment();  // (noted for the start-up report before it is cleared)
   unsetenv("PETSC_OPTIONS");
   unsetenv("PETSC_OPTIONS_YAML");
-  PetscOptionsSetValue(nullptr, "-skip_petscrc", nullptr);
-  PetscOptionsSetValue(nullptr, "-no_signal_handler", nullptr);
-  int argc = 0;
-  char** argv = nullptr;
+  static char name[] = "pardem-mpi", skip[] = "-skip_petscrc", no_handler[] = "-no_signal_handler";
+  static char* args[] = {name, skip, no_handler, nullptr};
+  int argc = 3;
+  char** argv = args;
   if (PetscInitialize(&argc, &argv, nullptr, nullptr)) throw Error("PETSc: PetscInitialize failed");
   // Errors come back as codes (turned into exceptions by check), without PETSc's traceback.
   PetscPushErrorHandler(PetscReturnErrorHandler, nullptr);
@@ -43,6 +47,16 @@ void ensure_petsc() {
   MPI_Comm_create_keyval(MPI_COMM_NULL_COPY_FN, finalize_petsc, &key, nullptr);
   MPI_Comm_set_attr(MPI_COMM_SELF, key, nullptr);
   set_options("", "");
+}
+
+const std::vector<std::string>& ignored_petsc_environment() {
+  static const std::vector<std::string> set = [] {
+    std::vector<std::string> v;
+    for (const char* name : {"PETSC_OPTIONS", "PETSC_OPTIONS_YAML"})
+      if (const char* value = std::getenv(name); value && *value) v.emplace_back(name);
+    return v;
+  }();
+  return set;
 }
 
 void set_options(const std::string& options, const std::string& where) {

@@ -105,6 +105,16 @@ class VecHandle {
   Vec v_ = nullptr;
 };
 
+// The solver's own description (type, line search, LMVM matrix, counts): what -tao_view would
+// print, into a file of the output folder the job cannot choose (issue 34).
+void write_view(MPI_Comm comm, Tao tao, const std::string& path) {
+  PetscViewer viewer = nullptr;
+  check(PetscViewerASCIIOpen(comm, path.c_str(), &viewer), ("PetscViewerASCIIOpen " + path).c_str());
+  const PetscErrorCode e = TaoView(tao, viewer);
+  PetscViewerDestroy(&viewer);
+  check(e, "TaoView");
+}
+
 }  // namespace
 
 Result solve_tao(const Comm& comm, Objective& objective, const Settings& s, Monitor monitor, void* monitor_ctx) {
@@ -138,6 +148,7 @@ Result solve_tao(const Comm& comm, Objective& objective, const Settings& s, Moni
   check(TaoSetFromOptions(tao.get()), "TaoSetFromOptions");
   check(TaoSolve(tao.get()), "TaoSolve");
   rethrow_kept_exception();
+  if (!s.view_file.empty()) write_view(comm.raw(), tao.get(), s.view_file);
 
   TaoConvergedReason reason;
   PetscInt its = 0;

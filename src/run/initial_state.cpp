@@ -3,8 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <filesystem>
 #include <functional>
+#include <limits>
+#include <memory>
 #include <numeric>
 
 #include "pardem/box/box.hpp"
@@ -13,6 +14,7 @@
 #include "pardem/core/log.hpp"
 #include "pardem/core/random.hpp"
 #include "pardem/io/checkpoint.hpp"
+#include "pardem/io/input_file.hpp"
 #include "pardem/io/particle_file.hpp"
 #include "pardem/neighbors/pair_list.hpp"
 #include "pardem/run/checkpointer.hpp"
@@ -125,24 +127,52 @@ std::vector<ParticleRow> gas_rows(const Comm& comm, const io::Job& job, Vec3& L,
   return rows;
 }
 
-// A CSV or LAMMPS data file (read by every rank); its ids are mapped in increasing order to 0..N-1.
+// Every rank has the same verdict on a read: the message of the lowest rank that failed.
+void agree_on_read(const Comm& comm, const Error* mine) {
+  const std::int64_t first = -comm.max(-static_cast<std::int64_t>(mine ? comm.rank() : comm.size()));
+  if (first == comm.size()) return;
+  std::string what = mine ? mine->what() : "";
+  int n[2] = {mine ? mine->status() : 0, static_cast<int>(what.size())};
+  MPI_Bcast(n, 2, MPI_INT, static_cast<int>(first), comm.raw());
+  what.resize(static_cast<size_t>(n[1]));
+  MPI_Bcast(what.data(), n[1], MPI_CHAR, static_cast<int>(first), comm.raw());
+  if (n[0] == kExitUsage) throw JobError(what);
+  throw Error(what, n[0]);
+}
+
+// A CSV or LAMMPS data file: every rank reads it and keeps its share, the particles whose place
+// in increasing id order is k = rank + j P; that place is the id they get (0..N-1).
 std::vector<ParticleRow> file_rows(const Comm& comm, const io::Job& job, const std::string& path, Vec3& L) {
-  io::ParticleSet set = io::read_particle_file(path);
+  io::ParticleSet set;
+  std::unique_ptr<Error> failed;
+  try {
+    set = io::read_particle_file(path, {comm.rank(), comm.size()});
+  } catch (const Error& e) {
+    failed = std::make_unique<Error>(e);
+  }
+  agree_on_read(comm, failed.get());
   L = set.box;
   std::sort(set.particles.begin(), set.particles.end(),
             [](const io::ParticleRecord& x, const io::ParticleRecord& y) { return x.id < y.id; });
   const Box b(L);
-  std::vector<ParticleRow> rows;
   const double rho = job.particles.density;
-  for (size_t k = 0; k < set.particles.size(); ++k) {
-    io::ParticleRecord& r = set.particles[k];
-    if (r.density > 0 && std::abs(r.density - rho) > 1e-12 * rho)
-      throw JobError(
-          format("%s: particle %u of %s has density %.10g, the job's particles.density is "
-                 "%.10g (one material per job)",
-                 job.locate("particles.density").c_str(), r.id, path.c_str(), r.density, rho));
-    r.id = static_cast<GlobalId>(k);
-    if (k % static_cast<size_t>(comm.size()) == static_cast<size_t>(comm.rank())) rows.push_back(row_of(r, b, rho));
+  constexpr std::int64_t kNone = std::numeric_limits<std::int64_t>::max();
+  std::int64_t mine = kNone;  // the smallest file id of another density
+  double density = -INFINITY;
+  for (const io::ParticleRecord& r : set.particles)
+    if (r.density > 0 && std::abs(r.density - rho) > 1e-12 * rho && r.id < mine) mine = r.id, density = r.density;
+  const std::int64_t bad = -comm.max(-mine);
+  density = comm.max(mine == bad ? density : -INFINITY);
+  if (bad != kNone)
+    throw JobError(
+        format("%s: particle %lld of %s has density %.10g, the job's particles.density is %.10g (one "
+               "material per job)",
+               job.locate("particles.density").c_str(), static_cast<long long>(bad), path.c_str(), density, rho));
+  std::vector<ParticleRow> rows;
+  for (size_t j = 0; j < set.particles.size(); ++j) {
+    io::ParticleRecord& r = set.particles[j];
+    r.id = static_cast<GlobalId>(comm.rank() + j * static_cast<size_t>(comm.size()));
+    rows.push_back(row_of(r, b, rho));
   }
   return rows;
 }
@@ -155,9 +185,11 @@ InitialState initial_state(const Comm& comm, const io::Job& job, const std::stri
   Vec3& L = init.box;
   const bool gas = !job.phases.empty() && job.phases[0].kind == io::PhaseKind::Gas && restart.empty();
   const std::string source = restart.empty() ? job.particles.start_from : restart;
-  if (!gas && !source.empty() && !std::filesystem::exists(source)) {
-    throw JobError(restart.empty() ? job.locate("particles.start_from") + ": no such file " + source
-                                   : "--restart " + source + ": no such file");
+  // A device, a pipe or a directory is refused before anything opens it (issue 34).
+  if (const std::string why = gas || source.empty() ? "" : io::input_file_problem(source); !why.empty()) {
+    const std::string what = why == "no such file" ? "no such file " + source : source + " " + why;
+    throw JobError(restart.empty() ? job.locate("particles.start_from") + ": " + what
+                                   : "--restart " + source + ": " + why);
   }
   if (!restart.empty() || (!gas && io::is_hdf5_file(source))) {
     // A checkpoint: a restart continues its phase; a branch (start_from) starts the job's first

@@ -2,7 +2,8 @@
 // set to zero, then the frictionless elastic energy minimised over the owned particles' positions
 // (module minimize) in outer solves, each with ownership frozen; between them the particles
 // migrate. It counts as one step (time stands still), writes one time-series row, the history
-// minimize-<phase>.csv and the summary minimize-<phase>.json, and its phase-end checkpoint.
+// minimize-<phase>.csv and the summary minimize-<phase>.json (with solver_view, the TAO solver's
+// view minimize-<phase>-solver.txt), and its phase-end checkpoint.
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -39,13 +40,15 @@ struct Totals {
   double seconds = 0, mean_fn = 0;  // <f_n> in force units
 };
 
-minimize::Settings settings_of(const io::Job& job, const io::PhaseSpec& ps, double r_mean) {
+// `dir`: the output folder, "" when nothing is written.
+minimize::Settings settings_of(const io::Job& job, const io::PhaseSpec& ps, double r_mean, const std::string& dir) {
   minimize::Settings s;
   s.solver = minimize::solver_from_name(ps.solver);
   s.force_tolerance = ps.force_tolerance;
   s.max_iterations = ps.max_iterations;
   s.energy_floor = ps.energy_floor * job.contact.kn * r_mean * r_mean;
   s.petsc_options = ps.petsc_options;
+  if (ps.solver_view && !dir.empty()) s.view_file = dir + "/minimize-" + ps.name + "-solver.txt";
   s.where = job.locate("phase." + ps.name);
   return s;
 }
@@ -120,7 +123,8 @@ void Simulation::run_minimize(size_t index) {
   engine_->migrate();
   History history;
   history.start = wall_seconds();
-  const Totals t = solve(*engine_, settings_of(job_, ps, derived_.r_mean), margin, history);
+  const Totals t =
+      solve(*engine_, settings_of(job_, ps, derived_.r_mean, opt_.write_files ? output_dir() : ""), margin, history);
   engine_->set_ownership_margin(0.0);
   engine_->migrate();
   engine_->evaluate_forces(true);  // the forces that start the next phase, and this row's contacts

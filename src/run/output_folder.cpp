@@ -17,6 +17,7 @@
 #include "pardem/core/error.hpp"
 #include "pardem/core/log.hpp"
 #include "pardem/io/checkpoint.hpp"
+#include "pardem/io/input_file.hpp"
 
 namespace pardem {
 
@@ -91,9 +92,10 @@ bool is_output(const std::string& n) {
   auto ends = [&](const char* s) {
     return n.size() >= std::strlen(s) && n.compare(n.size() - std::strlen(s), std::string::npos, s) == 0;
   };
-  return n == kRunIdFile || n == "timeseries.h5" || n == "snapshots" ||
+  return n == kRunIdFile || n == "timeseries.h5" || n == "snapshots" || n == "snapshots.xdmf" ||
          (n.rfind("checkpoint-", 0) == 0 && (ends(".h5") || ends(".h5.tmp"))) ||
-         (n.rfind("particles-", 0) == 0 && ends(".csv"));
+         (n.rfind("particles-", 0) == 0 && (ends(".csv") || ends(".csv.tmp"))) ||
+         (n.rfind("minimize-", 0) == 0 && (ends(".json") || ends(".csv") || ends("-solver.txt")));
 }
 
 }  // namespace
@@ -190,7 +192,7 @@ std::string OutputFolder::claim(const std::string& checkpoint, const std::string
     } else if (other) {
       std::error_code ec;
       for (const auto& n : found)
-        if (fs::path(dir_ + "/" + n) != fs::path(checkpoint)) fs::remove_all(dir_ + "/" + n, ec);
+        if (!fs::equivalent(dir_ + "/" + n, checkpoint, ec)) fs::remove_all(dir_ + "/" + n, ec);
       log_info(format("--overwrite: removed %zu outputs of run %s from %s", found.size(),
                       recorded_.empty() ? "(no run id)" : recorded_.c_str(), dir_.c_str()));
     }
@@ -205,6 +207,21 @@ std::string OutputFolder::claim(const std::string& checkpoint, const std::string
   return id;
 }
 
+void refuse_input_among_outputs(const Comm& comm, const std::string& dir, const std::string& input,
+                                const std::string& key) {
+  std::string msg;
+  if (comm.root()) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      const std::string n = e.path().filename().string();
+      if (is_output(n) && fs::equivalent(e.path(), input, ec))
+        msg = key + ": " + input + " is the output " + n + " of the output folder " + dir +
+              ", which this run would replace or remove: copy it elsewhere, or choose another output folder";
+    }
+  }
+  agree(comm, msg.empty() ? 0 : kExitUsage, msg);
+}
+
 std::string latest_checkpoint(const Comm& comm, const std::string& dir, const std::string& run_id) {
   std::vector<std::pair<std::int64_t, std::string>> found;  // (step, path)
   int skipped = 0;
@@ -214,7 +231,9 @@ std::string latest_checkpoint(const Comm& comm, const std::string& dir, const st
       const std::string n = e.path().filename().string();
       if (n.rfind("checkpoint-", 0) != 0 || e.path().extension() != ".h5") continue;  // (never a .tmp)
       io::CheckpointHeader h;
-      if (!io::read_checkpoint_header(e.path().string(), h)) {
+      if (const std::string why = io::input_file_problem(e.path().string()); !why.empty()) {
+        log_warn("--restart latest: " + e.path().string() + " " + why + ", skipped");
+      } else if (!io::read_checkpoint_header(e.path().string(), h)) {
         log_warn("--restart latest: " + e.path().string() + " is not a readable checkpoint, skipped");
       } else if (!run_id.empty() && !h.run_id.empty() && h.run_id != run_id) {
         ++skipped;

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "pardem/core/log.hpp"
+#include "pardem/minimize/petsc_session.hpp"
 #include "pardem/run/simulation.hpp"
 
 namespace pardem {
@@ -49,6 +50,16 @@ std::vector<std::string> Simulation::describe() const {
   out.push_back(format("kernel: friction %s, contact damping %s; neighbor skin %.4g",
                        d.kernel.friction ? "on" : "off (mu = 0)", d.kernel.damping ? "on" : "off",
                        job_.neighbors.skin));
+  if (std::any_of(plan_.begin(), plan_.end(), [](const PhasePlan& p) {
+        return p.spec.kind == io::PhaseKind::Minimize && p.spec.solver != "fire";
+      })) {
+    std::string env;
+    for (const auto& name : minimize::ignored_petsc_environment()) env += (env.empty() ? "" : ", ") + name;
+    out.push_back(
+        "PETSc: the options of petsc_options only (~/.petscrc, ./.petscrc, ./petscrc, PETSC_OPTIONS and "
+        "PETSC_OPTIONS_YAML are not read)" +
+        (env.empty() ? std::string() : "; " + env + " set in the environment: ignored"));
+  }
   std::int64_t total = 0;
   for (const auto& p : plan_) {
     total += p.steps;

@@ -18,6 +18,8 @@ Simulation::Simulation(const Comm& comm, io::Job job, RunOptions options)
   double time = 0.0;
   if (opt_.restart == "latest")
     opt_.restart = latest_checkpoint(comm_, output_dir(), recorded_run_id(comm_, output_dir()));
+  if (opt_.restart.empty() && !job_.particles.start_from.empty())
+    refuse_input_among_outputs(comm_, output_dir(), job_.particles.start_from, job_.locate("particles.start_from"));
   InitialState init = initial_state(comm_, job_, opt_.restart, progress_, step, time);
   last_read_ = init.read;
   totals_ = particle_totals(comm_, init.rows);

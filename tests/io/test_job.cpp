@@ -4,6 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -200,6 +204,40 @@ TEST(Job, MissingFile) {
   EXPECT_EQ(error_of(file), file + ": cannot open job file");
 }
 
+// The job file is read only if it is a regular file of at most 1 MiB: a device or a pipe would be
+// read without end or wait for a writer (issue 34).
+TEST(Job, JobFileIsARegularFileOfBoundedSize) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(::testing::TempDir()) / ("pardem-job-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string fifo = (dir / "job.toml").string(), big = (dir / "big.toml").string();
+  ASSERT_EQ(0, mkfifo(fifo.c_str(), 0600));
+  std::ofstream(big) << "";
+  fs::resize_file(big, (1 << 20) + 1);  // (sparse)
+  EXPECT_EQ(error_of("/dev/zero"), "/dev/zero: cannot open job file: is a character device, not a regular file");
+  EXPECT_EQ(error_of(fifo), fifo + ": cannot open job file: is a named pipe (FIFO), not a regular file");
+  EXPECT_EQ(error_of(dir.string()), dir.string() + ": cannot open job file: is a directory, not a regular file");
+  EXPECT_EQ(error_of(big), big + ": cannot read job file: more than 1048576 bytes (a job file is at most 1 MiB)");
+  fs::remove_all(dir);
+}
+
+// What petsc_options accepts: the solver settings of docs/job-file.md, in any case, with values.
+TEST(Job, PetscOptionsTakeSolverSettings) {
+  const std::string accepted =
+      "-tao_ls_type more-thuente -tao_ls_ftol 1e-4 -tao_ls_gtol 0.9 -tao_ls_rtol 1e-10 -tao_ls_stepmin 1e-20 "
+      "-tao_ls_stepmax -1e5 -tao_ls_stepinit 1 -tao_ls_max_funcs 40 -tao_ls_armijo_alpha 1 -tao_ls_OWArmijo_sigma "
+      "1e-4 -tao_lmvm_recycle -tao_lmvm_mat_type lmvmbfgs -tao_lmvm_mat_lmvm_hist_size 7 "
+      "-tao_lmvm_mat_lmvm_scale_type diagonal -tao_bncg_type prp -tao_bncg_alpha 0.5 -tao_bncg_no_scaling false "
+      "-tao_bncg_mat_lmvm_hist_size 2 -tao_bncg_mat_type lmvmdiagbroyden -tao_recycle_history  -TAO_LS_TYPE unit";
+  const Job j =
+      load_job(fixture("minimize.toml"), {"phase.pack.solver=lmvm", "phase.pack.petsc_options='" + accepted + "'"});
+  EXPECT_EQ(j.phases[1].petsc_options, accepted);
+  EXPECT_FALSE(j.phases[1].solver_view);
+  EXPECT_TRUE(load_job(fixture("minimize.toml"), {"phase.pack.solver=bncg", "phase.pack.solver_view=true"})
+                  .phases[1]
+                  .solver_view);
+}
+
 TEST(Job, ErrorIsAUsageError) {
   try {
     load_job(fixture("negative_mu.toml"));
@@ -268,6 +306,16 @@ struct BadCase {
 std::ostream& operator<<(std::ostream& os, const BadCase& c) { return os << c.name; }
 
 class BadJob : public ::testing::TestWithParam<BadCase> {};
+
+// A minimize phase of lmvm with these petsc_options (minimize.toml), refused with `why`.
+BadCase petsc(const char* name, const std::string& options, const std::string& why) {
+  const std::string set = "phase.pack.petsc_options='" + options + "'";
+  return {
+      name, "minimize.toml", {"phase.pack.solver=lmvm", set}, "--set " + set + ": phase.pack.petsc_options: " + why};
+}
+const std::string kFile = "it opens, writes or reads a file or a viewer; petsc_options takes solver settings only";
+const std::string kProgram = "it starts a program (a debugger); petsc_options takes solver settings only";
+const std::string kErrors = "it changes PETSc's error handling; petsc_options takes solver settings only";
 
 TEST_P(BadJob, IsRejectedWithLocationKeyAndReason) {
   const BadCase& c = GetParam();
@@ -381,6 +429,55 @@ const BadCase kBadCases[] = {
      {"phase.pack.petsc_options='-tao_ls_type armijo'"},
      "--set phase.pack.petsc_options='-tao_ls_type armijo': phase.pack.petsc_options: is read by the TAO "
      "solvers (lmvm, bncg) only; solver is 'fire'"},
+    {"MinimizeSolverViewWithFire",
+     "minimize.toml",
+     {"phase.pack.solver_view=true"},
+     "--set phase.pack.solver_view=true: phase.pack.solver_view: is read by the TAO solvers (lmvm, bncg) only; solver "
+     "is 'fire'"},
+    {"PetscOptionInTheFile",
+     "petsc_log_view.toml",
+     {},
+     "petsc_log_view.toml:26:17: phase.pack.petsc_options: '-log_view' is refused: " + kFile},
+    // The options of issue 34's table, each of which PETSc acted on or accepted: refused when read.
+    petsc("PetscLogViewColon", "-log_view :/tmp/victim", "'-log_view' is refused: " + kFile),
+    petsc("PetscLogViewAscii", "-log_view ascii:/tmp/victim", "'-log_view' is refused: " + kFile),
+    petsc("PetscTaoViewAscii", "-tao_view ascii:/tmp/victim", "'-tao_view' is refused: " + kFile),
+    petsc("PetscLogTrace", "-log_trace /tmp/victim", "'-log_trace' is refused: " + kFile),
+    petsc("PetscHistory", "-history /tmp/victim", "'-history' is refused: " + kFile),
+    petsc("PetscOptionsView", "-options_view ascii:/tmp/victim", "'-options_view' is refused: " + kFile),
+    petsc("PetscMallocView", "-malloc_view ascii:/tmp/victim", "'-malloc_view' is refused: " + kFile),
+    // The other families: files, viewers and monitors under any prefix, programs, error handling.
+    petsc("PetscMonitorWithTarget", "-tao_monitor ascii:/tmp/victim", "'-tao_monitor' is refused: " + kFile),
+    petsc("PetscLineSearchMonitor", "-tao_ls_monitor", "'-tao_ls_monitor' is refused: " + kFile),
+    petsc("PetscViewerUnderAnAcceptedPrefix", "-tao_lmvm_mat_view", "'-tao_lmvm_mat_view' is refused: " + kFile),
+    petsc("PetscOptionsFile", "-options_file /tmp/victim", "'-options_file' is refused: " + kFile),
+    petsc("PetscViewerOption", "-viewer_binary_filename /tmp/x", "'-viewer_binary_filename' is refused: " + kFile),
+    petsc("PetscMallocDump", "-malloc_dump", "'-malloc_dump' is refused: " + kFile),
+    petsc("PetscLogViewUpperCase", "-LOG_VIEW :/tmp/victim", "'-LOG_VIEW' is refused: " + kFile),
+    petsc("PetscLogViewTwoDashes", "--log_view", "'--log_view' is refused: " + kFile),
+    petsc("PetscStartInDebugger", "-start_in_debugger gdb", "'-start_in_debugger' is refused: " + kProgram),
+    petsc("PetscAttachDebugger", "-on_error_attach_debugger", "'-on_error_attach_debugger' is refused: " + kProgram),
+    petsc("PetscDebuggerRanks", "-debugger_ranks 0", "'-debugger_ranks' is refused: " + kProgram),
+    petsc("PetscOnErrorAbort", "-on_error_abort", "'-on_error_abort' is refused: " + kErrors),
+    petsc("PetscFpTrap", "-fp_trap", "'-fp_trap' is refused: " + kErrors),
+    petsc("PetscNoSignalHandler", "-no_signal_handler", "'-no_signal_handler' is refused: " + kErrors),
+    petsc("PetscPrefixPush", "-prefix_push tao_", "'-prefix_push' is refused: it renames the options that follow it"),
+    petsc("PetscTaoType", "-tao_type nls",
+          "'-tao_type' is refused: it sets the solver (the phase's key 'solver' does)"),
+    petsc("PetscStoppingTest", "-tao_max_it 5", "'-tao_max_it' is refused: it is a stopping test (the phase's"),
+    petsc("PetscNotASolverSetting", "-mat_type aij", "'-mat_type' is refused: it is not a solver setting"),
+    petsc("PetscValueIsAPath", "-tao_ls_type ascii:/tmp/victim",
+          "'-tao_ls_type ascii:/tmp/victim': the value of an option must be a word or a number"),
+    petsc("PetscStrayWord", "-tao_ls_type unit armijo", "'armijo' is not an option (an option starts with '-'"),
+    {"PetscQuotes",
+     "minimize.toml",
+     {"phase.pack.solver=lmvm", "phase.pack.petsc_options=\"'-log_view' x\""},
+     "phase.pack.petsc_options: must be options and values separated by spaces (no quotes, tabs"},
+    {"PetscTab",
+     "minimize.toml",
+     {"phase.pack.solver=lmvm", "phase.pack.petsc_options=\"-tao_ls_type\tunit\""},
+     "phase.pack.petsc_options: must be options and values separated by spaces (no quotes, tabs"},
+    {"JobNameDotDot", "valid.toml", {"job.name=.."}, "--set job.name=..: job.name: must not be '.' or '..'"},
     {"MinimizeKeyOfAnotherKind",
      "minimize.toml",
      {"phase.pack.duration=3"},

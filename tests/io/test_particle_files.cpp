@@ -4,8 +4,10 @@
 #include "pardem/io/particle_file.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +15,8 @@
 #include <sstream>
 
 #include "pardem/core/error.hpp"
+#include "pardem/io/checkpoint.hpp"
+#include "pardem/io/input_file.hpp"
 
 namespace {
 
@@ -26,9 +30,9 @@ std::string fixture(const std::string& name) { return std::string(PARDEM_SOURCE_
 
 // The message of the Error a read throws (which must carry the particle-file exit status).
 template <class Read>
-std::string error_of(Read read, const std::string& file) {
+std::string error_of(Read read, const std::string& file, Share share = {}) {
   try {
-    read(file);
+    read(file, share);
   } catch (const Error& e) {
     EXPECT_EQ(e.status(), pardem::kExitCheckpoint) << e.what();
     return e.what();
@@ -277,6 +281,103 @@ TEST_F(ParticleFiles, RefusesWhatIsNoLammpsDataFile) {
   const std::string h5 = write("state.data", std::string("\x89HDF\r\n\x1a\n\0\0\0\0", 12));
   EXPECT_EQ(error_of(read_lammps_data, h5), h5 + ":2: binary content: not a LAMMPS data file");
   EXPECT_EQ(error_of(read_lammps_data, file("missing.data")), file("missing.data") + ": cannot open particle file");
+}
+
+// ------------------------------------------------------------------------ shares and bounds
+// The particles of rank r of P are those whose place in increasing id order is r, r + P, ...:
+// together the shares are the file, and each rank holds only its own (issue 34).
+TEST_F(ParticleFiles, SharesOfAFileAreItsParticlesByPlaceInIdOrder) {
+  ParticleSet all = random_set(4242, 50);
+  std::swap(all.particles[3], all.particles[40]);  // (ids not in file order)
+  write_particle_csv(file("all.csv"), all);
+  write_lammps_data(file("all.data"), all, 1800.0);
+  std::vector<GlobalId> sorted;
+  for (const auto& r : all.particles) sorted.push_back(r.id);
+  std::sort(sorted.begin(), sorted.end());
+  for (const std::string& path : {file("all.csv"), file("all.data")}) {
+    const ParticleSet whole = read_particle_file(path);
+    for (int P = 1; P <= 4; ++P) {
+      size_t seen = 0;
+      for (int rank = 0; rank < P; ++rank) {
+        const ParticleSet share = read_particle_file(path, {rank, P});
+        EXPECT_EQ(share.total, 50);
+        EXPECT_EQ(share.box, whole.box);
+        for (const ParticleRecord& r : share.particles) {
+          const auto place = std::lower_bound(sorted.begin(), sorted.end(), r.id) - sorted.begin();
+          EXPECT_EQ(place % P, rank) << path << " id " << r.id;
+          const auto same = std::find_if(whole.particles.begin(), whole.particles.end(),
+                                         [&](const ParticleRecord& q) { return q.id == r.id; });
+          ASSERT_NE(same, whole.particles.end());
+          EXPECT_EQ(same->x, r.x);
+          EXPECT_EQ(same->v, r.v);  // (LAMMPS: the velocity of the Velocities section, by id)
+          EXPECT_EQ(same->w, r.w);
+        }
+        seen += share.particles.size();
+      }
+      EXPECT_EQ(seen, 50u) << path << " on " << P << " ranks";
+    }
+  }
+}
+
+// A share is refused for what the whole file is refused for, with the same message.
+TEST_F(ParticleFiles, ASharedReadRefusesWhatTheWholeReadRefuses) {
+  for (const char* name : {"duplicate_id", "velocity_twice", "velocity_unknown_id", "count_mismatch"}) {
+    const std::string path = fixture(std::string("bad_") + name + ".data");
+    EXPECT_EQ(error_of(read_lammps_data, path, {1, 3}), error_of(read_lammps_data, path)) << name;
+  }
+  const std::string twice = write("twice.csv", "# box 1 1 1\nid,radius,x,y,z\n4,1,0,0,0\n2,1,0,0,0\n4,1,0,0,0\n");
+  EXPECT_EQ(error_of(read_particle_csv, twice), twice + ":5: id 4 appears twice");
+  EXPECT_EQ(error_of(read_particle_csv, twice, {1, 2}), twice + ":5: id 4 appears twice");
+}
+
+// Devices, pipes and directories are refused before they are read (a FIFO without a writer
+// would block the open, /dev/zero feed the reader without end).
+TEST_F(ParticleFiles, OnlyRegularFilesAreRead) {
+  const std::string fifo = file("pipe.csv");
+  ASSERT_EQ(0, mkfifo(fifo.c_str(), 0600));
+  const std::string dir = file("folder.csv");
+  fs::create_directories(dir);
+  const char* refused = ": cannot open particle file: ";
+  for (const auto read : {read_particle_file, read_particle_csv, read_lammps_data}) {
+    EXPECT_EQ(error_of(read, "/dev/zero"),
+              std::string("/dev/zero") + refused + "is a character device, not a regular file");
+    EXPECT_EQ(error_of(read, fifo), fifo + refused + "is a named pipe (FIFO), not a regular file");
+    EXPECT_EQ(error_of(read, dir), dir + refused + "is a directory, not a regular file");
+  }
+  EXPECT_FALSE(is_hdf5_file(fifo));
+  EXPECT_FALSE(is_hdf5_file("/dev/zero"));
+}
+
+// Lines are read through a bounded buffer: a file without line ends, or with binary bytes, is
+// refused at its first line, whatever its size (here a sparse file of 256 MiB of zeros).
+TEST_F(ParticleFiles, EndlessLinesAndBinaryContentAreRefusedAtOnce) {
+  const std::string zeros = file("zeros.csv");
+  std::ofstream(zeros) << "";
+  fs::resize_file(zeros, std::uintmax_t{256} << 20);
+  EXPECT_EQ(error_of(read_particle_file, zeros), zeros + ":1: binary content: not a CSV particle file");
+  const std::string endless = write("endless.csv", std::string(LineReader::kMaxLine + 1, 'x'));
+  EXPECT_EQ(error_of(read_particle_csv, endless),
+            endless + ":1: a line longer than 65536 bytes: not a CSV particle file");
+  const std::string long_data = write("long.data", "title\n" + std::string(70000, ' ') + "\n");
+  EXPECT_EQ(error_of(read_lammps_data, long_data),
+            long_data + ":2: a line longer than 65536 bytes: not a LAMMPS data file");
+  std::mt19937_64 rng(34);
+  std::string noise(1 << 20, '\0');
+  for (auto& c : noise) c = static_cast<char>(rng());
+  const std::string random = write("random.csv", noise);
+  const std::string message = error_of(read_particle_file, random);
+  EXPECT_EQ(message.rfind(random + ":", 0), 0u) << message;
+}
+
+// A LAMMPS header that declares more atoms than the file can hold is refused before any atom is
+// read (the shortest atom line has 14 bytes).
+TEST_F(ParticleFiles, LammpsHeaderMustFitTheFileSize) {
+  const std::string lie = write("lie.data",
+                                "title\n\n1000000000000 atoms\n1 atom types\n0 1 xlo xhi\n0 1 ylo yhi\n0 1 zlo zhi\n\n"
+                                "Atoms # sphere\n\n1 1 1 1 0 0 0\n");
+  EXPECT_EQ(error_of(read_lammps_data, lie),
+            lie + ":3: 1000000000000 atoms need at least 14 bytes each, the file has " +
+                std::to_string(fs::file_size(lie)) + " bytes: it is not what its header says (truncated?)");
 }
 
 // --------------------------------------------------------------------------------- dispatcher

@@ -5,7 +5,12 @@
 #include <gtest/gtest.h>
 #include <petsclog.h>
 
+#include <unistd.h>
+
+#include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 
 #include "pardem/minimize/exact_reductions.hpp"
 #include "pardem/minimize/petsc_session.hpp"
@@ -24,7 +29,7 @@ struct Outcome {
   std::vector<double> positions;
 };
 
-Outcome solve(MPI_Comm c, minimize::Solver solver, const std::string& options = "") {
+Outcome solve(MPI_Comm c, minimize::Solver solver, const std::string& options = "", const std::string& view = "") {
   Comm comm(c);
   SpringLattice lattice(comm, kSide, kDisorder);
   minimize::Settings s;
@@ -32,6 +37,7 @@ Outcome solve(MPI_Comm c, minimize::Solver solver, const std::string& options = 
   s.force_tolerance = 1e-10;
   s.max_iterations = 20000;
   s.petsc_options = options;
+  s.view_file = view;
   Outcome o{minimize::minimize(comm, lattice, s), lattice.last_positions()};
   return o;
 }
@@ -132,4 +138,44 @@ TEST(Minimize, PetscOptionsComeFromTheJobAndUnusedOnesAreReported) {
   const Outcome standard = solve(MPI_COMM_WORLD, minimize::Solver::Bncg);
   EXPECT_NE(other.result.iterations, standard.result.iterations) << "the option had no effect";
   EXPECT_TRUE(minimize::unused_options().empty());
+}
+
+// The database holds what set_options was given and nothing else: PetscInitialize read no
+// command line, PETSC_OPTIONS or .petscrc (the app test app_job_paths sets those for the real
+// binary and checks that nothing of them arrives).
+TEST(Minimize, TheOptionsDatabaseHoldsTheGivenOptionsOnly) {
+  minimize::ensure_petsc();
+  auto all = [] {
+    char* text = nullptr;
+    EXPECT_EQ(0, PetscOptionsGetAll(nullptr, &text));
+    const std::string s = text ? text : "";
+    PetscFree(text);
+    return s;
+  };
+  minimize::set_options("-tao_ls_type unit   -tao_bncg_type prp", "test");
+  EXPECT_EQ(all(), "-tao_bncg_type prp -tao_ls_type unit ");  // (PETSc lists them sorted)
+  minimize::set_options("", "test");
+  EXPECT_EQ(all(), "");
+}
+
+// solver_view: the solver's TaoView goes to the file the run names; the solve keeps its bits.
+TEST(Minimize, SolverViewWritesTheTaoViewAndChangesNothing) {
+  int rank = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  long pid = static_cast<long>(getpid());
+  MPI_Bcast(&pid, 1, MPI_LONG, 0, MPI_COMM_WORLD);
+  const std::string view = ::testing::TempDir() + "/pardem-solver-view-" + std::to_string(pid) + ".txt";
+  const Outcome plain = solve(MPI_COMM_WORLD, minimize::Solver::Bncg);
+  const Outcome viewed = solve(MPI_COMM_WORLD, minimize::Solver::Bncg, "", view);
+  EXPECT_EQ(plain.result.iterations, viewed.result.iterations);
+  EXPECT_EQ(0, std::memcmp(plain.positions.data(), viewed.positions.data(), plain.positions.size() * sizeof(double)));
+  MPI_Barrier(MPI_COMM_WORLD);
+  if (rank == 0) {
+    std::ifstream in(view);
+    std::stringstream text;
+    text << in.rdbuf();
+    EXPECT_NE(text.str().find("type: bncg"), std::string::npos) << text.str();
+    EXPECT_NE(text.str().find("TaoLineSearch Object"), std::string::npos) << text.str();
+    std::remove(view.c_str());
+  }
 }

@@ -40,7 +40,10 @@ struct PhaseSpec {
   double force_tolerance = 1e-10;                  // minimize: stop when max |F_i| / <f_n> < this
   long max_iterations = 100000;                    // minimize: iterations over all outer solves
   double energy_floor = 1e-20;                     // minimize: unjammed when E / N < this * kn r_mean^2
-  std::string petsc_options;                       // minimize: PETSc options of lmvm / bncg ("-key value ...")
+  std::string petsc_options;                       // minimize: PETSc options of lmvm / bncg ("-key value ...");
+                                                   // solver settings only (refused otherwise when read)
+  bool solver_view = false;                        // minimize (lmvm / bncg): write the TAO solver's view to
+                                                   // minimize-<phase>-solver.txt in the output folder
   double migrate_distance = 0.0;                   // minimize: a solve ends (particles migrate, a new one starts)
                                                    // once a particle moved this far; 0 = half the neighbor cutoff
   int line = 0;                                    // line of the [[phase]] header in the job file

@@ -6,6 +6,7 @@
 // LAMMPS data file, atom_style sphere (as `write_data` writes it): see read_lammps_data().
 // Positions are kept as read (the run wraps them into the periodic box). Errors are
 // Error(kExitCheckpoint) with the message "<file>:<line>: <what is wrong>", naming the column.
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -22,11 +23,22 @@ struct ParticleRecord {
 
 struct ParticleSet {
   Vec3 box = Vec3::Zero();
-  std::vector<ParticleRecord> particles;
+  std::vector<ParticleRecord> particles;  // in file order (a reader's share: the particles it keeps)
+  std::int64_t total = 0;                 // particles in the file
+};
+
+// Which particles a reader keeps: those whose place k in increasing id order (0..N-1, the id the
+// run gives them) has k % size == rank. A share of a file is read in two passes: the first checks
+// the whole file and notes each id and its line (8 bytes per particle), the second keeps the
+// share; a rank holds its share, the ids (4 bytes per particle) and one line buffer. With size 1
+// (the default) everything is kept in one pass. Lines are read through a bounded buffer
+// (LineReader, input_file.hpp): a line over 64 KiB or a control byte refuses the file.
+struct Share {
+  int rank = 0, size = 1;
 };
 
 // Throws Error(kExitCheckpoint) on a malformed file.
-ParticleSet read_particle_csv(const std::string& path);
+ParticleSet read_particle_csv(const std::string& path, Share share = {});
 // Writes the same format (17 significant digits: read back, positions are exact to the last bit
 // of a double), rows in the order given. Densities are not written.
 void write_particle_csv(const std::string& path, const ParticleSet& set);
@@ -41,7 +53,7 @@ void write_particle_csv(const std::string& path, const ParticleSet& set);
 // box = hi - lo and positions are shifted by -lo so that the box starts at 0; image flags are
 // ignored. radius = diameter / 2; density is kept. Ids are the LAMMPS ids (positive integers),
 // unchanged: the caller maps them.
-ParticleSet read_lammps_data(const std::string& path);
+ParticleSet read_lammps_data(const std::string& path, Share share = {});
 // Writes atom_style sphere with a Velocities section, box 0..L, one atom type, image flags 0,
 // 17 significant digits (read back, every value is exact to the last bit). Each atom's density
 // is its record's density if > 0, else `density` (which must then be > 0). LAMMPS ids must be
@@ -53,7 +65,7 @@ void write_lammps_data(const std::string& path, const ParticleSet& set, double d
 // ".lammps", or any file whose first line after the title (blank and comment lines aside) is
 // "<int> atoms" -> read_lammps_data.
 // An HDF5 file (a checkpoint: read by the checkpoint reader) and anything else are errors
-// (kExitCheckpoint) naming the supported formats.
-ParticleSet read_particle_file(const std::string& path);
+// (kExitCheckpoint) naming the supported formats, and so is a path that is no regular file.
+ParticleSet read_particle_file(const std::string& path, Share share = {});
 
 }  // namespace pardem::io

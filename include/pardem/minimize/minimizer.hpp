@@ -41,6 +41,7 @@ struct Settings {
   // (converged, `unjammed`) when the energy per particle falls below this (objective units).
   double energy_floor = 0.0;
   std::string petsc_options;       // TAO solvers: extra PETSc options (from the job file)
+  std::string view_file;           // TAO solvers: write TaoView of each solve here ("": none)
   std::string where = "minimize";  // names the job-file phase in messages
 };
 

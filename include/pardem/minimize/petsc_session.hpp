@@ -1,7 +1,8 @@
 #pragma once
 // PETSc for the minimisers: initialised once, after MPI, on first use; finalised when MPI is
 // (from MPI_COMM_SELF's attribute destructor, which MPI_Finalize runs first). PETSc reads no
-// command line, no ~/.petscrc and no PETSC_OPTIONS: its options come from the job file only
+// command line, no ~/.petscrc, ./.petscrc or ./petscrc and no PETSC_OPTIONS or
+// PETSC_OPTIONS_YAML (unset at initialisation): its options come from the job file only
 // (set_options), and PETSc installs no signal handlers (the run's checkpoint-on-SIGTERM stays).
 #include <petscsys.h>
 
@@ -12,6 +13,9 @@
 namespace pardem::minimize {
 
 void ensure_petsc();
+// Which of PETSC_OPTIONS and PETSC_OPTIONS_YAML the environment set (non-empty) when this was
+// first called (by ensure_petsc at the latest): PETSc does not see them.
+const std::vector<std::string>& ignored_petsc_environment();
 
 // Replaces PETSc's whole options database by `options` ("-key value ..."); `where` names the
 // job-file key they came from, for error messages.

@@ -45,6 +45,12 @@ class OutputFolder {
 // Collective: the run id recorded in `dir` ("" if none; nothing is created).
 std::string recorded_run_id(const Comm& comm, const std::string& dir);
 
+// Collective: refuses (JobError naming `key`, e.g. "job.toml:5: particles.start_from") when
+// `input`, a file the run reads, is one of the run outputs of `dir`: a fresh run would remove it
+// (--overwrite) or write over it. A run never writes what it reads (issue 34).
+void refuse_input_among_outputs(const Comm& comm, const std::string& dir, const std::string& input,
+                                const std::string& key);
+
 // Collective. `--restart latest`: the newest checkpoint in `dir` (by step; `.tmp` files are never
 // candidates) of the run `run_id` (any run if empty) that passes its checks; a failing one is
 // reported and the next older one tried. Throws JobError if there is none.
