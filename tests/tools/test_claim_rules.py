@@ -121,3 +121,20 @@ def test_report_regenerates_the_committed_table(src, scratch):
         assert open(repro, "rb").read() == open(os.path.join(src, "docs", "reproduction.md"), "rb").read()
         assert open(os.path.join(work, "summary.json"), "rb").read() == \
             open(os.path.join(src, "docs", "ensemble", "summary.json"), "rb").read()
+
+
+def test_peak_strain_over_the_trace():
+    """F_dev = tr F x g(strain): the ratio peaks where g does, F_dev itself later when tr F grows."""
+    strain = 0.2 * GRID
+    g = np.exp(-((strain - 0.05) / 0.03) ** 2)
+    tr = 5.0 * (1 + 3.0 * strain)
+    curves = {"strain_dev": strain, "f_dev": tr * g, "fabric_axial": 0.01 * tr * (1 + GRID),
+              "fabric_axial_norm": 0.01 * (1 + GRID)}
+    assert abs(cr.peak_strain_over_trace(curves) - 5.0) <= 0.1 + 1e-9
+    assert cr.peak_strain(curves) > 5.1
+    good = {s: {"curves": curves, "scalars": {}} for s in range(6)}
+    d = stats.describe(cr.per_record(good, cr.peak_strain_over_trace, "*").values())
+    assert report.band_verdict([d], 4.0, 6.0) == "reproduced"
+    late = dict(curves, f_dev=tr * np.exp(-((strain - 0.08) / 0.03) ** 2))
+    d = stats.describe(cr.per_record({s: {"curves": late} for s in range(6)}, cr.peak_strain_over_trace, "*").values())
+    assert report.band_verdict([d], 4.0, 6.0) == "not reproduced"

@@ -17,6 +17,9 @@ before looking at the data:
 - "very few slide": sliding fraction below ``FEW`` = 10 %;
 - fluctuations of a contact fraction: its noise (as above) on each branch, loading and unloading
   apart (the reversal's kink is not noise), combined as one rms;
+- F_dev / tr F (variant of the F_dev peak strain, issue 29 item 8): tr F grows by about 20 % over
+  the first 6-8 % of strain, which moves the peak of F_dev itself; tr F = fabric_axial /
+  fabric_axial_norm from the record's curves, the peak of the smoothed ratio on the grid;
 - the change of a2 of P(theta) during loading from the fabric: for an axisymmetric
   P = a0 (1 + a2 P2(cos theta)), (F_zz - (F_xx + F_yy)/2) / tr F = a2 / 5, so
   a2(0.5) - a2(0.2) = 5 x the change of the smoothed fabric_axial_norm (0.2: past the F_dev peak).
@@ -76,6 +79,22 @@ def a2_change(fabric_axial_norm, tau_from=TAU_A2_FROM, tau_to=0.5):
     return 5.0 * rise_towards(fabric_axial_norm, tau_from, tau_to)
 
 
+def peak_strain_over_trace(curves):
+    """Deviatoric strain (%) of the smoothed maximum of F_dev / tr F over loading, on the grid."""
+    f, a, n = (np.asarray(curves[k], np.float64)[GRID <= 0.5] for k in ("f_dev", "fabric_axial", "fabric_axial_norm"))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratio = f * n / a   # F_dev / (fabric_axial / fabric_axial_norm)
+    ok = np.isfinite(ratio)
+    strain = 100.0 * np.asarray(curves["strain_dev"], np.float64)[GRID <= 0.5]
+    return stats.peak90(strain[ok], ratio[ok], GRID_HALF)[1]
+
+
+def peak_strain(curves):
+    """The same for F_dev itself on the grid (the like-with-like reference of the variant)."""
+    f = np.asarray(curves["f_dev"], np.float64)[GRID <= 0.5]
+    return stats.peak90(100.0 * np.asarray(curves["strain_dev"], np.float64)[GRID <= 0.5], f, GRID_HALF)[1]
+
+
 def reversal_lead(scalars):
     """Unloading strain at the stress's zero crossing minus at the fabric's (/ tr F), both since
     the reversal at tau = 0.5: > 0 when the fabric reverses before the stress."""
@@ -85,5 +104,7 @@ def reversal_lead(scalars):
 
 
 def per_record(recs, fn, curve=None):
-    """{seed: fn(record's curve)} (fn of the scalars when curve is None)."""
-    return {s: (fn(r["curves"][curve]) if curve else fn(r["scalars"])) for s, r in recs.items()}
+    """{seed: fn(record's curve)} (fn of the scalars when curve is None, of all curves when "*")."""
+    def arg(r):
+        return r["scalars"] if curve is None else (r["curves"] if curve == "*" else r["curves"][curve])
+    return {s: fn(arg(r)) for s, r in recs.items()}

@@ -16,9 +16,11 @@ Row = namedtuple("Row", "claim paper value verdict parts")
 
 
 def claim_sets(cfg):
-    """[(file-name suffix, {mu: series})]: the main series, then each [[claim_set]] of the campaign
-    (its series standing for those mu, the main series for the others)."""
-    return [("", dict(MAIN))] + [("-" + cs["name"], dict(MAIN, **cs["series"])) for cs in cfg.get("claim_set", [])]
+    """[(file-name suffix, {mu: series})]: the main series (the campaign's `main` table, else
+    MAIN), then each [[claim_set]] of the campaign (its series standing for those mu, the main
+    series for the others)."""
+    main = dict(cfg.get("main", MAIN))
+    return [("", main)] + [("-" + cs["name"], dict(main, **cs["series"])) for cs in cfg.get("claim_set", [])]
 
 
 class _Table:
@@ -61,6 +63,11 @@ def _stress_fabric_rows(t):
           t.pairs(t.key("s_dev_peak90_strain"), (m1, m01), (m01, m0)), sign_verdict)
     t.add("F_dev peaks near 5 % deviatoric strain for all mu (smoothed maximum, %; tolerance 4-6 %)",
           "5 % (tau_m = 0.17)", t.each(t.key("f_dev_peak_strain")), lambda ds: band_verdict(ds, 4.0, 6.0))
+    p1, t1 = t.each(t.curve(cr.peak_strain_over_trace, "*"))
+    p2, t2 = t.each(t.curve(cr.peak_strain, "*"))
+    t.add("variant: F_dev / tr F peaks near 5 % deviatoric strain for all mu (smoothed maximum on the record's grid, %; "
+          "tolerance 4-6 %)", "5 % (tau_m = 0.17)", (p1, "F_dev / tr F: %s. F_dev on the same grid: %s" % (t1, t2)),
+          lambda ds: band_verdict(ds, 4.0, 6.0))
     t.add("F_dev falls towards zero after its peak (1 - F(0.5)/F_max > 50 %)", "falls towards zero",
           t.each(t.key("f_dev_fall_fraction"), pct=True), lambda ds: band_verdict(ds, 0.5, 1.0))
     t.add("peak F_dev decreases with mu (paired: mu 0 - 0.01, mu 0.01 - 0.1)", "decreases (group's papers)",

@@ -125,13 +125,15 @@ def write_report(cfg, figures, reproduction, records, runs):
     counts = ", ".join("%s: %d" % (k, len(v)) for k, v in recs.items())
     controls = control_table(cfg, recs)
     sets = []
+    main = claim_sets(cfg)[0][1]
     for cs, (_, names) in zip(cfg.get("claim_set", []), claim_sets(cfg)[1:]):
         sets += ["The claim table again, %s (series: %s):" % (cs["title"], ", ".join(
             "mu %s = %s" % (mu, names[mu]) for mu in ("0", "0.01", "0.1"))), "", claim_table(recs, names), ""]
-        sets += compare_sets(claims(recs), claims(recs, names), cs["title"]) + [""]
+        sets += compare_sets(claims(recs, main), claims(recs, names), cs["title"]) + [""]
     block = "\n".join([BEGIN, "", "Realizations per series: %s (campaign: %d seeds each). Verdicts need n >= %d in every "
                        "series used; intervals are 95 %% bootstrap intervals of the mean, differences between mu "
-                       "paired by seed." % (counts, len(cfg["seeds"]), MIN_N), "", claim_table(recs), ""]
+                       "paired by seed. Main series: %s." % (counts, len(cfg["seeds"]), MIN_N, ", ".join(
+                           "mu %s = %s" % (mu, main[mu]) for mu in ("0", "0.01", "0.1"))), "", claim_table(recs, main), ""]
                       + (["Protocol controls (each against its main series, paired by seed):", "", controls, ""]
                          if controls else []) + sets + [END])
     if os.path.exists(reproduction):
