@@ -30,13 +30,14 @@ Simulation::Simulation(const Comm& comm, io::Job job, RunOptions options)
                "continues, but not exactly as it would have",
                derived_.dt, progress_.checkpoint_dt));
   plan_ = plan_phases(job_, derived_, progress_, totals_.volume, init.box);
+  const EngineConfig config = engine_config(job_, derived_);
+  // (its checks against the rank count are job errors too)
+  auto decomposition = job_decomposition(job_, plan_, init.box, 2.0 * config.r_max + config.skin, comm_);
   // The job is valid: the folder is created, locked and claimed only now (a bad job writes nothing).
   if (opt_.claim_folder) {
     folder_ = std::make_unique<OutputFolder>(comm_, output_dir());
     progress_.run_id = folder_->claim(opt_.restart, progress_.run_id, opt_.overwrite);
   }
-  const EngineConfig config = engine_config(job_, derived_);
-  auto decomposition = job_decomposition(job_, plan_, init.box, 2.0 * config.r_max + config.skin, comm_);
   engine_ = std::make_unique<Engine>(comm_, config, std::move(decomposition), Box(init.box), Box(init.box_ref),
                                      std::move(init.rows), std::move(init.records),
                                      progress_.from_checkpoint ? EngineStart::Resume : EngineStart::Fresh);

@@ -34,6 +34,12 @@ st=$(run good.toml --set time.dt_over_tc=0.5 --set job.output=\"out-bad4\")
 expect "dt above the stability bound" 2 "time.dt_over_tc: dt = .* is above the stability bound" "$st"
 [[ -e out-bad4 ]] && { echo "FAIL dt error created output"; fails=$((fails + 1)); }
 
+# A decomposition that does not fit the rank count is found after the job is read, when the plan is
+# made: still before the output folder exists.
+st=$(run good.toml --set "decomposition.grid=[3, 1, 1]" --set job.output=\"out-bad5\")
+expect "decomposition.grid against the rank count" 2 "decomposition.grid 3 x 1 x 1 needs 3 ranks, running on 2" "$st"
+[[ -e out-bad5 ]] && { echo "FAIL a decomposition error created the output directory"; fails=$((fails + 1)); }
+
 st=$(run missing.toml)
 expect "missing job file" 2 "missing.toml: cannot open job file" "$st"
 st=$(run good.toml --frobnicate)
