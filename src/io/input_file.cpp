@@ -14,14 +14,16 @@ namespace pardem::io {
 
 namespace {
 
+// "" for a regular file, else what it is instead (the reason every caller prints).
 std::string kind_problem(mode_t mode) {
   if (S_ISREG(mode)) return "";
-  if (S_ISDIR(mode)) return "is a directory";
-  if (S_ISFIFO(mode)) return "is a named pipe (FIFO)";
-  if (S_ISCHR(mode)) return "is a character device";
-  if (S_ISBLK(mode)) return "is a block device";
-  if (S_ISSOCK(mode)) return "is a socket";
-  return "is not a regular file";
+  const char* what = S_ISDIR(mode)    ? "is a directory"
+                     : S_ISFIFO(mode) ? "is a named pipe (FIFO)"
+                     : S_ISCHR(mode)  ? "is a character device"
+                     : S_ISBLK(mode)  ? "is a block device"
+                     : S_ISSOCK(mode) ? "is a socket"
+                                      : nullptr;
+  return what ? std::string(what) + ", not a regular file" : "is not a regular file";
 }
 
 }  // namespace
@@ -31,7 +33,7 @@ std::string input_file_problem(const std::string& path, std::int64_t* size) {
   if (stat(path.c_str(), &st) != 0) return errno == ENOENT || errno == ENOTDIR ? "no such file" : std::strerror(errno);
   const std::string why = kind_problem(st.st_mode);
   if (why.empty() && size) *size = static_cast<std::int64_t>(st.st_size);
-  return why.empty() ? why : why + ", not a regular file";
+  return why;
 }
 
 int open_input(const std::string& path, std::string& why, std::int64_t* size) {
@@ -44,10 +46,7 @@ int open_input(const std::string& path, std::string& why, std::int64_t* size) {
   why = fstat(fd, &st) != 0 ? std::strerror(errno) : kind_problem(st.st_mode);
   if (size) *size = static_cast<std::int64_t>(st.st_size);
   if (why.empty() && fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) & ~O_NONBLOCK) == 0) return fd;
-  if (why.empty())
-    why = std::strerror(errno);
-  else if (why.rfind("is ", 0) == 0)
-    why += ", not a regular file";
+  if (why.empty()) why = std::strerror(errno);
   close(fd);
   return -1;
 }

@@ -304,7 +304,6 @@ void check_combinations(Context& c, Job& job) {
              "is for kind = 'grid' (this job has kind = 'metis')");
 }
 
-// The [[phase]] tables by name.
 // A regular file of at most 1 MiB: a device or a pipe given as the job would be read without
 // end (or wait for a writer).
 std::string read_text(const std::string& path) {

@@ -220,10 +220,10 @@ def run_pardem(scene: str, run: dict, meta: dict, args, binary: Path, env: dict)
         rec.update({k: run[k] for k in ("role", "compare_to", "amp", "repeats", "every_scale")})
         rec.setdefault("conditions", [])
         clean_share = [c for c in rec["conditions"] if (c.get("cpu_share") or 0) >= args.clean_share]
-        todo = run["repeats"] - len(rec["walls"])
+        remaining = run["repeats"] - len(rec["walls"])
         if args.retime and len(clean_share) == 0 and run["role"] in ("sweep", "skin", "cadence"):
-            todo = max(todo, 1)
-        if todo <= 0:
+            remaining = max(remaining, 1)
+        if remaining <= 0:
             best_wall(rec)
             return rec
         first = False
@@ -231,9 +231,9 @@ def run_pardem(scene: str, run: dict, meta: dict, args, binary: Path, env: dict)
         (rdir / "job.toml").write_text(text)
         rec = {"scene": scene, **run, "key": key, "csv": str(csv), "walls": [], "ok": False,
                "dir": str(rdir), "conditions": []}
-        todo = run["repeats"]
+        remaining = run["repeats"]
         first = True
-    for r in range(todo):
+    for r in range(remaining):
         n = len(rec["walls"])
         out_dir = "out" if (first and r == 0) else f"out-r{n + 1}"
         cmd = ["mpirun", "-np", str(args.np), str(binary), "job.toml", "--output", out_dir]

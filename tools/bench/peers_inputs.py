@@ -60,7 +60,7 @@ def write_pardem_job(scene: Scene, meta: dict, bench_dir: Path, pardem_bin: Path
     # dt is needed for tau_end, and pardem-mpi prints it with 6 digits only: take the time series'
     # full-precision value of the packing run and check it against the benchmark job's own line.
     scene.dt = meta.get("dt_h5") or 0.0
-    if not scene.dt:  # first pass with a placeholder to read the printed dt
+    if not scene.dt:  # no full-precision dt yet: a provisional one, to read the dt pardem-mpi prints
         scene.dt = scene.period / scene.steps * 0.5
         (bench_dir / "bench.toml").write_text(pardem_job_text(scene, bench_dir))
         scene.dt = pardem_check(bench_dir, pardem_bin, env, timeout)["dt"]
