@@ -9,6 +9,7 @@
 #include "pardem/core/error.hpp"
 #include "pardem/core/log.hpp"
 #include "pardem/io/job.hpp"
+#include "pardem/run/phase_kind.hpp"
 #include "pardem/run/simulation.hpp"
 
 namespace {
@@ -100,7 +101,7 @@ int main(int argc, char** argv) {
       if (rank == 0) std::fputs(args.help ? kUsage : "pardem-mpi " PARDEM_VERSION "\n", stdout);
     } else {
       pardem::Comm comm(MPI_COMM_WORLD);
-      pardem::io::Job job = pardem::io::load_job(args.job, args.sets);
+      pardem::io::Job job = pardem::load_job(args.job, args.sets);
       pardem::RunOptions opt;
       opt.output_dir = args.output;
       opt.restart = args.restart;

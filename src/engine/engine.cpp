@@ -97,7 +97,8 @@ void Engine::forces(bool record, double spring_dt, bool kick) {
   }
   ScopedTimer t(timers_, Section::Pair);
   compute_forces(store_, list_, box_, config_.law, config_.damping, spring_dt, kick, config_.kernel, force_work_,
-                 record ? &samples_ : nullptr, force_report_);
+                 record ? &samples_ : nullptr, force_report_, watch_stress_ ? &probe_ : nullptr);
+  if (watch_stress_) reduce_probe();
   samples_current_ = record;
   pairs_evaluated_ += static_cast<std::int64_t>(list_.size());
   work_max_sum_ += work_max_now_;
@@ -155,6 +156,48 @@ StepVotes Engine::step(const Vec3& next_box, bool record, StepVotes votes) {
   ++step_;
   time_ += dt;
   return {red[4] > 0, red[5] > 0};
+}
+
+void Engine::watch_stress(bool on) {
+  watch_stress_ = on;
+  stress_diagonal_ = Vec3::Constant(NAN);
+  stiffness_ = Mat3::Constant(NAN);
+  const auto& law = config_.law;
+  probe_.kn = law.kn;
+  probe_.kt = law.mu > 0 ? law.kt : 0.0;
+  // |f_a d_a| <= |f| |d| < 2 sqrt(1 + mu^2) kn r_max^2 for overlaps below r_max (max_overlap <= 1),
+  // and |k_ab| <= (kn + 2 kt) |d|^2 <= 4 (kn + 2 kt) r_max^2: each at 2^46 after scaling, ample
+  // for dashpots and far from the 2^62 / kBatch of a batch's sum.
+  const double r2 = config_.r_max * config_.r_max;
+  const double force = 2.0 * std::sqrt(1.0 + law.mu * law.mu) * law.kn * r2;
+  const double stiff = 4.0 * (law.kn + 2.0 * probe_.kt) * r2;
+  probe_.scale = std::ldexp(1.0, 46 - std::ilogb(force) - 1);
+  probe_.stiffness_scale = std::ldexp(1.0, 46 - std::ilogb(stiff) - 1);
+}
+
+// The probe's integers summed over ranks: each 128-bit sum as a high part (bits 32 and up) and a
+// low part (bits 0-31), both int64 sums (exact for sums below 2^94 and fewer than 2^31 ranks).
+void Engine::reduce_probe() {
+  const int n = probe_.stiffness ? 9 : 3;
+  std::array<std::int64_t, 19> parts;
+  for (int k = 0; k < n; ++k) {
+    const ProbeSum v = k < 3 ? probe_.sum[k] : probe_.stiff[k - 3];
+    parts[2 * k] = static_cast<std::int64_t>(v >> 32);
+    parts[2 * k + 1] = static_cast<std::int64_t>(v & 0xffffffff);
+  }
+  parts[2 * n] = probe_.overflow ? 1 : 0;
+  MPI_Allreduce(MPI_IN_PLACE, parts.data(), 2 * n + 1, MPI_INT64_T, MPI_SUM, comm_.raw());
+  const double volume = box_.volume();
+  auto value = [&](int k, double scale) {
+    const ProbeSum total = static_cast<ProbeSum>(parts[2 * k]) * (static_cast<ProbeSum>(1) << 32) + parts[2 * k + 1];
+    return parts[2 * n] ? NAN : static_cast<double>(total) / scale / volume;
+  };
+  for (int a = 0; a < 3; ++a) stress_diagonal_[a] = value(a, probe_.scale);
+  if (!probe_.stiffness) return;
+  static constexpr int kA[6] = {0, 1, 2, 0, 0, 1}, kB[6] = {0, 1, 2, 1, 2, 2};
+  for (int c = 0; c < 6; ++c)
+    stiffness_(kA[c], kB[c]) = stiffness_(kB[c], kA[c]) = value(3 + c, probe_.stiffness_scale);
+  probe_.stiffness = false;  // (one evaluation per request)
 }
 
 // The blow-up checks of a step, on the reduced numbers (red) and this rank's (mine).

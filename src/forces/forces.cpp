@@ -3,6 +3,7 @@
 #include "pardem/contact/batch.hpp"
 #include "pardem/core/components.hpp"
 #include "pardem/integrate/verlet.hpp"
+#include "stress_probe.hpp"
 
 #include <cmath>
 
@@ -275,7 +276,7 @@ inline ContactSample lane_sample(const contact::BatchIn& in, const contact::Batc
 template <bool Friction, bool Damping, bool Record>
 void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::LawParams& law,
                const BackgroundDamping& bg, double dt, bool kick, ForceWorkspace& work,
-               std::vector<ContactSample>* samples, ForceReport& report) {
+               std::vector<ContactSample>* samples, ForceReport& report, StressProbe* probe) {
   using contact::kBatch;
   const size_t npairs = list.size();
   const Index* __restrict lo = list.lo.data();
@@ -291,7 +292,6 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::
   contact::BatchOut out;
   alignas(64) Index si[kBatch], sj[kBatch];
   size_t slot[kBatch];
-
   int nb = 0;
   bool check_worst = true;
   PackedSums<Friction>* __restrict acc = zeroed_sums<Friction>(static_cast<size_t>(s.size()), work.sums<Friction>());
@@ -309,6 +309,7 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::
   auto flush = [&]() __attribute__((always_inline)) {
     touching += nb;
     contact::run_batch(kernel, nb, in, out);
+    if (probe) probe_batch(*probe, nb, in, out, si, s.n_owned, Friction);
     check_worst = contact::may_exceed(worst, nb, in, out);
     int l = 0;
     for (; l + 4 <= nb; l += 4) {
@@ -359,18 +360,23 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::
 template <bool Friction, bool Damping>
 void pair_loop_record(bool record, ParticleStore& s, PairList& list, const Box& box, const contact::LawParams& law,
                       const BackgroundDamping& bg, double dt, bool kick, ForceWorkspace& work,
-                      std::vector<ContactSample>* samples, ForceReport& report) {
+                      std::vector<ContactSample>* samples, ForceReport& report, StressProbe* probe) {
   if (record)
-    pair_loop<Friction, Damping, true>(s, list, box, law, bg, dt, kick, work, samples, report);
+    pair_loop<Friction, Damping, true>(s, list, box, law, bg, dt, kick, work, samples, report, probe);
   else
-    pair_loop<Friction, Damping, false>(s, list, box, law, bg, dt, kick, work, samples, report);
+    pair_loop<Friction, Damping, false>(s, list, box, law, bg, dt, kick, work, samples, report, probe);
 }
 
 }  // namespace
 
 void compute_forces(ParticleStore& s, PairList& list, const Box& box, const contact::LawParams& law,
                     const BackgroundDamping& bg, double dt, bool kick, KernelChoice kernel, ForceWorkspace& work,
-                    std::vector<ContactSample>* samples, ForceReport& report) {
+                    std::vector<ContactSample>* samples, ForceReport& report, StressProbe* probe) {
+  if (probe) {
+    for (auto& x : probe->sum) x = 0;
+    for (auto& x : probe->stiff) x = 0;
+    probe->overflow = false;
+  }
   if (samples) {
     // At most one sample per list entry, reserved at once: regrowing would hold the old and the
     // new block together, which was the peak memory of a run.
@@ -380,13 +386,13 @@ void compute_forces(ParticleStore& s, PairList& list, const Box& box, const cont
   report = ForceReport{};
   const bool rec = samples != nullptr;
   if (kernel.friction && kernel.damping)
-    pair_loop_record<true, true>(rec, s, list, box, law, bg, dt, kick, work, samples, report);
+    pair_loop_record<true, true>(rec, s, list, box, law, bg, dt, kick, work, samples, report, probe);
   else if (kernel.friction)
-    pair_loop_record<true, false>(rec, s, list, box, law, bg, dt, kick, work, samples, report);
+    pair_loop_record<true, false>(rec, s, list, box, law, bg, dt, kick, work, samples, report, probe);
   else if (kernel.damping)
-    pair_loop_record<false, true>(rec, s, list, box, law, bg, dt, kick, work, samples, report);
+    pair_loop_record<false, true>(rec, s, list, box, law, bg, dt, kick, work, samples, report, probe);
   else
-    pair_loop_record<false, false>(rec, s, list, box, law, bg, dt, kick, work, samples, report);
+    pair_loop_record<false, false>(rec, s, list, box, law, bg, dt, kick, work, samples, report, probe);
 }
 
 }  // namespace pardem

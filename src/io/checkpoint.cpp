@@ -108,6 +108,10 @@ void write_state(hid_t g, const RunState& s) {
   h5::write_attribute(g, "dt", s.dt);
   h5::write_attribute(g, "particles", s.particles);
   h5::write_attribute(g, "contacts", s.contacts);
+  if (!s.driver_state.empty()) {  // (only in the middle of a phase whose box driver has a state)
+    h5::write_attribute(g, "driver_state_size", static_cast<std::int64_t>(s.driver_state.size()));
+    h5::write_attribute(g, "driver_state", s.driver_state.data(), static_cast<int>(s.driver_state.size()));
+  }
 }
 
 void read_state(hid_t g, RunState& s) {
@@ -131,6 +135,13 @@ void read_state(hid_t g, RunState& s) {
   s.particles = h5::read_int_attribute(g, "particles");
   s.contacts = h5::read_int_attribute(g, "contacts");
   if (s.particles <= 0 || s.contacts < 0) throw std::runtime_error("the particle or contact count is invalid");
+  s.driver_state.clear();
+  if (h5::has_attribute(g, "driver_state_size")) {
+    const std::int64_t n = h5::read_int_attribute(g, "driver_state_size");
+    if (n <= 0 || n > 1024) throw std::runtime_error("the box driver's state size is invalid");
+    s.driver_state.resize(static_cast<size_t>(n));
+    h5::read_attribute(g, "driver_state", s.driver_state.data(), static_cast<int>(n));
+  }
 }
 
 // Fault-injection hook for tests, PARDEM_TEST_CHECKPOINT_PAUSE=SECONDS[@N]: hold the complete

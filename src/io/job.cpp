@@ -16,25 +16,8 @@
 #include "pardem/core/error.hpp"
 #include "pardem/core/log.hpp"
 #include "pardem/io/input_file.hpp"
-#include "petsc_options.hpp"
 
 namespace pardem::io {
-
-const char* phase_kind_name(PhaseKind k) {
-  switch (k) {
-    case PhaseKind::Gas:
-      return "gas";
-    case PhaseKind::Isotropic:
-      return "isotropic";
-    case PhaseKind::Relax:
-      return "relax";
-    case PhaseKind::Deform:
-      return "deform";
-    case PhaseKind::Minimize:
-      return "minimize";
-  }
-  return "?";
-}
 
 std::string Job::locate(const std::string& key) const {
   const auto it = where.find(key);
@@ -62,48 +45,42 @@ std::vector<const KeySpec<Job>*> section_specs(const std::string& section) {
   return v;
 }
 
-// The phase rows whose kind mask `pick` accepts.
-template <class Pick>
-std::vector<const KeySpec<PhaseSpec>*> phase_specs(Pick pick) {
-  std::vector<const KeySpec<PhaseSpec>*> v;
-  for (const auto& s : phase_keys()) {
-    if (pick(s.kinds)) v.push_back(&s);
-  }
-  return v;
-}
-
 Value default_value(const char* text, Type type) {
   Value v;
   Problem p;
   const auto doc = parse_value(text);
-  if (!doc || !convert(type, kAny, Extra::None, *doc->get("v"), v, p)) {
+  if (!doc || !convert(type, kAny, Extra::None, nullptr, *doc->get("v"), v, p)) {
     throw std::logic_error(std::string("job schema: bad default ") + text);
   }
   return v;
 }
 
-// Reads the keys that `specs` describe from `table` (nullptr if the table is absent).
+// Reads the key of row `s` (a KeySpec or a PhaseKey) from `table` (nullptr if the table is
+// absent) and hands its value, or its default, to `store`.
+template <class Row, class Store>
+void read_key(Context& c, const std::string& prefix, const toml::table* table, const Row& s, Store store) {
+  const std::string path = prefix + "." + s.key;
+  const toml::node* n = table ? table->get(s.key) : nullptr;
+  if (!n) {
+    if (s.need == Need::Required) c.report(c.locate(prefix), path, "required key is missing");
+    if (s.def) store(default_value(s.def, s.type));
+    return;
+  }
+  c.set_given(path, *n);
+  Value v;
+  Problem p;
+  if (convert(s.type, s.range, s.extra, s.choices, *n, v, p)) {
+    store(v);
+  } else {
+    c.report(c.at(*p.bad, n), path + p.suffix, p.what);
+    c.set_bad(path);
+  }
+}
+
 template <class T>
 void read_keys(Context& c, const std::string& prefix, const toml::table* table,
                const std::vector<const KeySpec<T>*>& specs, T& target) {
-  for (const auto* s : specs) {
-    const std::string path = prefix + "." + s->key;
-    const toml::node* n = table ? table->get(s->key) : nullptr;
-    if (!n) {
-      if (s->need == Need::Required) c.report(c.locate(prefix), path, "required key is missing");
-      if (s->def) s->set(target, default_value(s->def, s->type));
-      continue;
-    }
-    c.set_given(path, *n);
-    Value v;
-    Problem p;
-    if (convert(s->type, s->range, s->extra, *n, v, p)) {
-      s->set(target, v);
-    } else {
-      c.report(c.at(*p.bad, n), path + p.suffix, p.what);
-      c.set_bad(path);
-    }
-  }
+  for (const auto* s : specs) read_key(c, prefix, table, *s, [&](const Value& v) { s->set(target, v); });
 }
 
 // Reports each key of `t` not in `known`: with `elsewhere_why` if it is in `elsewhere` (a key of
@@ -161,50 +138,83 @@ std::string phase_title(const std::string& label) {
   return label.compare(0, named.size(), named) == 0 ? "phase '" + label.substr(named.size()) + "'" : label;
 }
 
-void check_deform(Context& c, const std::string& label, PhaseSpec& p) {
-  exactly_one(c, label, "volume_fraction_max", "strain_amplitude");
-  const std::string end = label + ".tau_end";
-  if (c.given(end) && c.valid(end) && c.valid(label + ".tau_begin") && p.tau_end <= p.tau_begin) {
-    c.report(c.locate(end), end,
-             "must be > tau_begin = " + number_text(p.tau_begin) + ", got " + number_text(p.tau_end));
+// A kind's rules, reported against this phase's keys.
+class ContextChecks : public PhaseChecks {
+ public:
+  ContextChecks(Context& c, std::string label) : c_(c), label_(std::move(label)) {}
+  bool given(const std::string& key) const override { return c_.given(label_ + "." + key) != nullptr; }
+  bool valid(const std::string& key) const override { return c_.valid(label_ + "." + key); }
+  void report(const std::string& key, const std::string& why) override {
+    const std::string path = key.empty() ? label_ : label_ + "." + key;
+    c_.report(c_.locate(path), path, why);
   }
-  p.duration = (p.tau_end - p.tau_begin) * p.period;
+  void report_phase(const std::string& key, const std::string& why) override {
+    c_.report(c_.locate(key.empty() ? label_ : label_ + "." + key), label_, why);
+  }
+
+ private:
+  Context& c_;
+  std::string label_;
+};
+
+const PhaseKindInfo* find_kind(const PhaseKindTable& kinds, const std::string& name) {
+  for (const PhaseKindInfo* k : kinds)
+    if (k->name == name) return k;
+  return nullptr;
 }
 
-// The keys of the TAO solvers: petsc_options is solver settings only (petsc_options.cpp).
-void check_tao_keys(Context& c, const std::string& label, const PhaseSpec& p) {
-  const std::string options = label + ".petsc_options";
-  for (const std::string& key : {options, label + ".solver_view"}) {
-    if (c.given(key) && p.solver == "fire" && (key == options || p.solver_view))
-      c.report(c.locate(key), key, "is read by the TAO solvers (lmvm, bncg) only; solver is 'fire'");
-  }
-  if (c.given(options) && c.valid(options))
-    for (const std::string& why : petsc_option_problems(p.petsc_options)) c.report(c.locate(options), options, why);
+std::vector<std::string> kind_names(const PhaseKindTable& kinds) {
+  std::vector<std::string> names;
+  for (const PhaseKindInfo* k : kinds) names.push_back(k->name);
+  return names;
 }
 
-PhaseSpec read_phase(Context& c, const toml::table& t, const std::string& label) {
+// Every key some phase kind takes (to tell "of another kind" from "unknown").
+std::vector<std::string> any_kind_keys(const PhaseKindTable& kinds) {
+  std::vector<std::string> names;
+  for (const auto& s : common_phase_keys()) names.emplace_back(s.key);
+  for (const PhaseKindInfo* k : kinds)
+    for (const PhaseKey& row : k->keys)
+      if (!contains(names, row.key)) names.emplace_back(row.key);
+  return names;
+}
+
+std::vector<const KeySpec<PhaseSpec>*> common_specs() {
+  std::vector<const KeySpec<PhaseSpec>*> v;
+  for (const auto& s : common_phase_keys()) v.push_back(&s);
+  return v;
+}
+
+PhaseSpec read_phase(Context& c, const toml::table& t, const std::string& label, const PhaseKindTable& kinds) {
   PhaseSpec p;
   p.line = static_cast<int>(t.source().begin.line);
   c.set_given(label, t);
-  const auto any_kind = names_of(phase_specs([](unsigned) { return true; }));
-  const auto kind = kind_from_name(t["kind"].value_or(std::string()));
+  read_keys(c, label, &t, common_specs(), p);
+  const PhaseKindInfo* kind = find_kind(kinds, p.kind);
   if (!kind) {
-    // The kind itself is reported by read_keys; without it only the common keys can be read.
-    check_keys(c, label, t, any_kind);
-    read_keys(c, label, &t, phase_specs([](unsigned m) { return m == kAllKinds; }), p);
+    // Without a kind only the common keys can be read.
+    if (c.valid(label + ".kind") && c.given(label + ".kind"))
+      c.report(c.locate(label + ".kind"), label + ".kind",
+               "must be one of " + join(kind_names(kinds), ", ") + ", got '" + p.kind + "'");
+    check_keys(c, label, t, any_kind_keys(kinds));
     return p;
   }
-  const auto specs = phase_specs([&](unsigned m) { return (m & kind_bit(*kind)) != 0; });
-  const auto takes = names_of(specs);
-  check_keys(c, label, t, takes, any_kind,
-             phase_title(label) + " is of kind '" + phase_kind_name(*kind) + "', which takes: " + join(takes, ", "));
-  read_keys(c, label, &t, specs, p);
-  if (*kind == PhaseKind::Deform) check_deform(c, label, p);
-  if (*kind == PhaseKind::Minimize) check_tao_keys(c, label, p);
+  std::vector<std::string> takes;
+  for (const auto& s : common_phase_keys()) takes.emplace_back(s.key);
+  for (const PhaseKey& row : kind->keys)
+    if (!contains(takes, row.key)) takes.emplace_back(row.key);
+  check_keys(c, label, t, takes, any_kind_keys(kinds),
+             phase_title(label) + " is of kind '" + kind->name + "', which takes: " + join(takes, ", "));
+  for (const PhaseKey& row : kind->keys)
+    read_key(c, label, &t, row, [&](const Value& v) { p.values[row.key] = v; });
+  if (kind->check) {
+    ContextChecks checks(c, label);
+    kind->check(checks, p);
+  }
   return p;
 }
 
-void read_phases(Context& c, const toml::table& root, Job& job) {
+void read_phases(Context& c, const toml::table& root, Job& job, const PhaseKindTable& kinds) {
   const toml::node* n = root.get("phase");
   const toml::array* a = n ? n->as_array() : nullptr;
   if (!n || (a && a->empty())) {
@@ -219,22 +229,25 @@ void read_phases(Context& c, const toml::table& root, Job& job) {
   for (std::size_t i = 0; i < a->size(); ++i) {
     const toml::table& t = *a->get(i)->as_table();
     const std::string label = phase_label(t, i);
-    const PhaseSpec& p = job.phases.emplace_back(read_phase(c, t, label));
+    const PhaseSpec& p = job.phases.emplace_back(read_phase(c, t, label, kinds));
     if (!p.name.empty() && !first_line.emplace(p.name, p.line).second) {
       c.report(c.locate(label + ".name"), label + ".name",
                "duplicate phase name '" + p.name + "' (first at line " + std::to_string(first_line[p.name]) + ")");
     }
-    if (i > 0 && p.kind == PhaseKind::Gas) {
+    const PhaseKindInfo* kind = find_kind(kinds, p.kind);
+    if (i > 0 && kind && kind->creates_particles) {
       c.report(c.locate(label + ".kind"), label + ".kind",
-               "a 'gas' phase must be the first phase (it creates the particles)");
+               "a '" + kind->name + "' phase must be the first phase (it creates the particles)");
     }
   }
 }
 
 // The particles come either from a gas phase (count, radius_mean, polydispersity) or from a file.
-void check_particles(Context& c, Job& job) {
-  const auto gas =
-      std::find_if(job.phases.begin(), job.phases.end(), [](const PhaseSpec& p) { return p.kind == PhaseKind::Gas; });
+void check_particles(Context& c, Job& job, const PhaseKindTable& kinds) {
+  const auto gas = std::find_if(job.phases.begin(), job.phases.end(), [&](const PhaseSpec& p) {
+    const PhaseKindInfo* k = find_kind(kinds, p.kind);
+    return k && k->creates_particles;
+  });
   const bool has_gas = gas != job.phases.end();
   if (!c.given("particles.start_from")) {
     if (has_gas && !c.given("particles.count")) {
@@ -252,7 +265,7 @@ void check_particles(Context& c, Job& job) {
   }
   if (has_gas) {
     c.report(c.locate("particles.start_from"), "particles.start_from",
-             "cannot be combined with the 'gas' phase '" + gas->name + "' (line " + std::to_string(gas->line) +
+             "cannot be combined with the '" + gas->kind + "' phase '" + gas->name + "' (line " + std::to_string(gas->line) +
                  "), which creates the particles");
   }
   std::filesystem::path f(job.particles.start_from);
@@ -263,14 +276,15 @@ void check_particles(Context& c, Job& job) {
 // A minimize phase minimises the frictionless elastic energy: with friction the tangential springs
 // would make the forces path-dependent (no energy to minimise). Prepare with mu = 0, then start
 // the frictional job from its checkpoint (docs/jamming.md).
-void check_minimize(Context& c, const Job& job) {
+void check_frictionless(Context& c, const Job& job, const PhaseKindTable& kinds) {
   if (!(job.contact.mu > 0)) return;
   for (std::size_t i = 0; i < job.phases.size(); ++i) {
     const PhaseSpec& p = job.phases[i];
-    if (p.kind != PhaseKind::Minimize) continue;
+    const PhaseKindInfo* k = find_kind(kinds, p.kind);
+    if (!k || !k->frictionless) continue;
     const std::string label = p.name.empty() ? "phase[" + std::to_string(i) + "]" : "phase." + p.name;
     c.report(c.locate(label + ".kind"), label + ".kind",
-             "a 'minimize' phase needs contact.mu = 0 (it minimises the frictionless elastic energy), got "
+             "a '" + p.kind + "' phase needs contact.mu = 0 (it minimises the frictionless elastic energy), got "
              "contact.mu = " +
                  number_text(job.contact.mu) + " (" + c.locate("contact.mu").prefix +
                  "contact.mu); prepare with mu = 0 and start the frictional job from its checkpoint");
@@ -278,8 +292,8 @@ void check_minimize(Context& c, const Job& job) {
 }
 
 // Rules between keys, and the defaults that depend on other keys.
-void check_combinations(Context& c, Job& job) {
-  check_particles(c, job);
+void check_combinations(Context& c, Job& job, const PhaseKindTable& kinds) {
+  check_particles(c, job, kinds);
   exactly_one(c, "time", "dt", "dt_over_tc");
   if (job.contact.mu > 0 && !(job.contact.kt > 0) && c.valid("contact.kt")) {
     c.report(
@@ -297,9 +311,9 @@ void check_combinations(Context& c, Job& job) {
   if (!c.given("job.output")) job.output_dir = "run/" + job.name;
   if (job.name == "." || job.name == "..")
     c.report(c.locate("job.name"), "job.name", "must not be '.' or '..' (the default output folder is run/<name>)");
-  check_minimize(c, job);
+  check_frictionless(c, job, kinds);
   // (The rebalance keys are ignored by the grid: a job can switch kinds with --set alone.)
-  if (job.decomposition.kind == "metis" && c.given("decomposition.grid"))
+  if (job.decomposition.kind == Job::Decomposition::Kind::Metis && c.given("decomposition.grid"))
     c.report(c.locate("decomposition.grid"), "decomposition.grid",
              "is for kind = 'grid' (this job has kind = 'metis')");
 }
@@ -334,7 +348,7 @@ toml::table parse_text(const std::string& text, const std::string& path) {
 
 }  // namespace
 
-Job load_job(const std::string& path, const std::vector<std::string>& overrides) {
+Job load_job(const std::string& path, const std::vector<std::string>& overrides, const PhaseKindTable& kinds) {
   Job job;
   job.file = path;
   job.overrides = overrides;
@@ -343,8 +357,8 @@ Job load_job(const std::string& path, const std::vector<std::string>& overrides)
   Context c(path, overrides);
   for (const auto& arg : overrides) apply_override(c, root, arg);
   read_sections(c, root, job);
-  read_phases(c, root, job);
-  check_combinations(c, job);
+  read_phases(c, root, job, kinds);
+  check_combinations(c, job, kinds);
   c.fill_where(job);
   c.throw_if_any();
   return job;

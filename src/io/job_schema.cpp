@@ -8,14 +8,6 @@
 namespace pardem::io::schema {
 namespace {
 
-constexpr Range kPositive = R('(', 0, kInf, ')');
-constexpr Range kNonNegative = R('[', 0, kInf, ')');
-constexpr unsigned kGas = kind_bit(PhaseKind::Gas);
-constexpr unsigned kIsotropic = kind_bit(PhaseKind::Isotropic);
-constexpr unsigned kRelax = kind_bit(PhaseKind::Relax);
-constexpr unsigned kDeform = kind_bit(PhaseKind::Deform);
-constexpr unsigned kMinimize = kind_bit(PhaseKind::Minimize);
-
 template <class T, std::size_t N>
 void copy_list(std::array<T, N>& to, const Value& v) {
   std::copy(v.list.begin(), v.list.end(), to.begin());
@@ -76,18 +68,30 @@ bool read_number(Type type, const Range& range, const toml::node& n, Value& out,
   return false;
 }
 
-std::string check_extra(Extra extra, Value& v, Type type) {
+// "'a', 'b' or 'c'"
+std::string choice_text(const std::string& choices) {
+  std::vector<std::string> words;
+  for (std::size_t p = 0; p < choices.size();) {
+    const std::size_t q = std::min(choices.find(' ', p), choices.size());
+    words.push_back("'" + choices.substr(p, q - p) + "'");
+    p = q + 1;
+  }
+  std::string t;
+  for (std::size_t k = 0; k < words.size(); ++k) t += (k == 0 ? "" : k + 1 == words.size() ? " or " : ", ") + words[k];
+  return t;
+}
+
+bool is_choice(const std::string& s, const std::string& choices) {
+  return !s.empty() && s.find(' ') == std::string::npos && (" " + choices + " ").find(" " + s + " ") != std::string::npos;
+}
+
+std::string check_extra(Extra extra, const char* choices, Value& v, Type type) {
   switch (extra) {
     case Extra::None:
+    case Extra::Kind:  // (the kinds are known to load_job, which checks them)
       return "";
     case Extra::Identifier:
       return is_identifier(v.s) ? "" : "must match [A-Za-z0-9._-]+, got '" + v.s + "'";
-    case Extra::Kind:
-      if (auto k = kind_from_name(v.s)) {
-        v.i = static_cast<std::int64_t>(*k);
-        return "";
-      }
-      return "must be one of gas, isotropic, relax, deform, minimize, got '" + v.s + "'";
     case Extra::NotAllZero:
       return std::any_of(v.list.begin(), v.list.end(), [](double x) { return x != 0; }) ? "" : "must not be all zero";
     case Extra::GridRule: {
@@ -95,15 +99,8 @@ std::string check_extra(Extra extra, Value& v, Type type) {
       if (zeros == 0 || zeros == static_cast<long>(v.list.size())) return "";
       return "must be all 0 (automatic) or all >= 1, got " + list_text(v.list, type);
     }
-    case Extra::Kernel:
-      return v.s == "auto" || v.s == "general" ? "" : "must be 'auto' or 'general', got '" + v.s + "'";
-    case Extra::Partition:
-      return v.s == "grid" || v.s == "metis" ? "" : "must be 'grid' or 'metis', got '" + v.s + "'";
-    case Extra::Solver:
-      return v.s == "lmvm" || v.s == "bncg" || v.s == "fire" ? ""
-                                                             : "must be 'lmvm', 'bncg' or 'fire', got '" + v.s + "'";
-    case Extra::Integrator:
-      return v.s == "predictor" || v.s == "half-step" ? "" : "must be 'predictor' or 'half-step', got '" + v.s + "'";
+    case Extra::Choice:
+      return is_choice(v.s, choices) ? "" : "must be " + choice_text(choices) + ", got '" + v.s + "'";
   }
   return "";
 }
@@ -122,7 +119,7 @@ std::vector<std::int64_t> sorted_steps(const std::vector<double>& list) {
 const std::vector<KeySpec<Job>>& job_keys() {
   using V = const Value&;
   static const std::vector<KeySpec<Job>> keys = {
-      {"job", "name", Type::String, kAny, Need::Required, nullptr, [](Job& j, V v) { j.name = v.s; }, 0,
+      {"job", "name", Type::String, kAny, Need::Required, nullptr, [](Job& j, V v) { j.name = v.s; },
        Extra::Identifier},
       // default "run/<name>", set in job.cpp
       {"job", "output", Type::String, kAny, Need::Optional, nullptr, [](Job& j, V v) { j.output_dir = v.s; }},
@@ -149,8 +146,8 @@ const std::vector<KeySpec<Job>>& job_keys() {
       {"contact", "gamma_t", Type::Float, kNonNegative, Need::Optional, "0.0",
        [](Job& j, V v) { j.contact.gamma_t = v.x; }},
       {"contact", "mu", Type::Float, kNonNegative, Need::Optional, "0.0", [](Job& j, V v) { j.contact.mu = v.x; }},
-      {"contact", "kernel", Type::String, kAny, Need::Optional, "\"auto\"", [](Job& j, V v) { j.contact.kernel = v.s; },
-       0, Extra::Kernel},
+      {"contact", "kernel", Type::String, kAny, Need::Optional, "\"auto\"",
+       [](Job& j, V v) { j.contact.general_kernel = v.s == "general"; }, Extra::Choice, "auto general"},
       {"damping", "translational", Type::Float, kNonNegative, Need::Optional, "0.0",
        [](Job& j, V v) { j.damping.translational = v.x; }},
       {"damping", "rotational", Type::Float, kNonNegative, Need::Optional, "0.0",
@@ -160,18 +157,20 @@ const std::vector<KeySpec<Job>>& job_keys() {
       {"time", "dt_over_tc", Type::Float, R('(', 0, 1, ']'), Need::Optional, nullptr,
        [](Job& j, V v) { j.time.dt_over_tc = v.x; }},
       {"time", "integrator", Type::String, kAny, Need::Optional, "\"predictor\"",
-       [](Job& j, V v) { j.time.integrator = v.s; }, 0, Extra::Integrator},
+       [](Job& j, V v) { j.time.integrator = v.s == "half-step" ? Job::Time::Scheme::HalfStep : Job::Time::Scheme::Predictor; },
+       Extra::Choice, "predictor half-step"},
       // default 0.2 * radius_mean and upper bound 2 * radius_mean, in job.cpp
       {"neighbors", "skin", Type::Float, kPositive, Need::Optional, nullptr,
        [](Job& j, V v) { j.neighbors.skin = v.x; }},
       {"decomposition", "kind", Type::String, kAny, Need::Optional, "\"grid\"",
-       [](Job& j, V v) { j.decomposition.kind = v.s; }, 0, Extra::Partition},
+       [](Job& j, V v) { j.decomposition.kind = v.s == "metis" ? Job::Decomposition::Kind::Metis : Job::Decomposition::Kind::Grid; },
+       Extra::Choice, "grid metis"},
       {"decomposition", "rebalance", Type::Bool, kAny, Need::Optional, "true",
        [](Job& j, V v) { j.decomposition.rebalance = v.b; }},
       {"decomposition", "rebalance_threshold", Type::Float, R('[', 1, kInf, ')'), Need::Optional, "1.1",
        [](Job& j, V v) { j.decomposition.rebalance_threshold = v.x; }},
       {"decomposition", "grid", Type::Int3, R('[', 0, INT_MAX, ']'), Need::Optional, "[0, 0, 0]",
-       [](Job& j, V v) { copy_list(j.decomposition.grid, v); }, 0, Extra::GridRule},
+       [](Job& j, V v) { copy_list(j.decomposition.grid, v); }, Extra::GridRule},
       {"output", "every", Type::Int, R('[', 1, kInf, ')'), Need::Optional, "1000",
        [](Job& j, V v) { j.output.every = v.i; }},
       {"output", "polar_tau", Type::FloatList, R('[', 0, 1, ']'), Need::Optional, "[]",
@@ -204,63 +203,16 @@ const std::vector<KeySpec<Job>>& job_keys() {
   return keys;
 }
 
-const std::vector<KeySpec<PhaseSpec>>& phase_keys() {
+// The keys of every phase; those of each kind are in its file (src/run/kinds/).
+const std::vector<KeySpec<PhaseSpec>>& common_phase_keys() {
   using P = PhaseSpec&;
   using V = const Value&;
-  // Rows of one key name with different kinds differ in range; the order is the order in which
-  // messages list a kind's keys.
   static const std::vector<KeySpec<PhaseSpec>> keys = {
-      {"phase", "name", Type::String, kAny, Need::Required, nullptr, [](P p, V v) { p.name = v.s; }, kAllKinds,
-       Extra::Identifier},
-      {"phase", "kind", Type::String, kAny, Need::Required, nullptr,
-       [](P p, V v) { p.kind = static_cast<PhaseKind>(v.i); }, kAllKinds, Extra::Kind},
+      {"phase", "name", Type::String, kAny, Need::Required, nullptr, [](P p, V v) { p.name = v.s; }, Extra::Identifier},
+      {"phase", "kind", Type::String, kAny, Need::Required, nullptr, [](P p, V v) { p.kind = v.s; }, Extra::Kind},
       // default 0 = output.every
       {"phase", "output_every", Type::Int, R('[', 1, kInf, ')'), Need::Optional, nullptr,
-       [](P p, V v) { p.output_every = v.i; }, kAllKinds},
-      {"phase", "volume_fraction", Type::Float, R('(', 0, 0.5, ']'), Need::Required, nullptr,
-       [](P p, V v) { p.volume_fraction = v.x; }, kGas},
-      {"phase", "volume_fraction", Type::Float, R('(', 0, 0.95, ')'), Need::Required, nullptr,
-       [](P p, V v) { p.volume_fraction = v.x; }, kIsotropic},
-      // minimize: optional; the box is scaled affinely to it before the minimisation
-      {"phase", "volume_fraction", Type::Float, R('(', 0, 0.95, ')'), Need::Optional, nullptr,
-       [](P p, V v) { p.volume_fraction = v.x; }, kMinimize},
-      {"phase", "velocity", Type::Float, kNonNegative, Need::Optional, "0.0", [](P p, V v) { p.velocity = v.x; }, kGas},
-      {"phase", "duration", Type::Float, kNonNegative, Need::Required, nullptr, [](P p, V v) { p.duration = v.x; },
-       kGas},
-      {"phase", "duration", Type::Float, kPositive, Need::Required, nullptr, [](P p, V v) { p.duration = v.x; },
-       kIsotropic | kRelax},
-      {"phase", "kinetic_ratio", Type::Float, kNonNegative, Need::Optional, "0.0",
-       [](P p, V v) { p.kinetic_ratio = v.x; }, kRelax},
-      {"phase", "unbalanced_force", Type::Float, kNonNegative, Need::Optional, "0.0",
-       [](P p, V v) { p.unbalanced_force = v.x; }, kRelax},
-      {"phase", "direction", Type::Float3, kNonNegative, Need::Optional, "[0.0, 0.0, 1.0]",
-       [](P p, V v) { copy_list(p.direction, v); }, kDeform, Extra::NotAllZero},
-      // exactly one of volume_fraction_max and strain_amplitude, checked in job.cpp
-      {"phase", "volume_fraction_max", Type::Float, R('(', 0, 0.95, ')'), Need::Optional, nullptr,
-       [](P p, V v) { p.volume_fraction_max = v.x; }, kDeform},
-      {"phase", "strain_amplitude", Type::Float, R('(', 0, 1, ')'), Need::Optional, nullptr,
-       [](P p, V v) { p.strain_amplitude = v.x; }, kDeform},
-      {"phase", "period", Type::Float, kPositive, Need::Required, nullptr, [](P p, V v) { p.period = v.x; }, kDeform},
-      {"phase", "tau_begin", Type::Float, R('[', 0, 1, ')'), Need::Optional, "0.0", [](P p, V v) { p.tau_begin = v.x; },
-       kDeform},
-      // and > tau_begin, checked in job.cpp
-      {"phase", "tau_end", Type::Float, R('(', 0, 1, ']'), Need::Required, nullptr, [](P p, V v) { p.tau_end = v.x; },
-       kDeform},
-      {"phase", "solver", Type::String, kAny, Need::Optional, "\"lmvm\"", [](P p, V v) { p.solver = v.s; }, kMinimize,
-       Extra::Solver},
-      {"phase", "force_tolerance", Type::Float, R('(', 0, 1, ')'), Need::Optional, "1e-10",
-       [](P p, V v) { p.force_tolerance = v.x; }, kMinimize},
-      {"phase", "max_iterations", Type::Int, R('[', 1, kInf, ')'), Need::Optional, "100000",
-       [](P p, V v) { p.max_iterations = v.i; }, kMinimize},
-      {"phase", "energy_floor", Type::Float, kNonNegative, Need::Optional, "1e-20",
-       [](P p, V v) { p.energy_floor = v.x; }, kMinimize},
-      {"phase", "petsc_options", Type::String, kAny, Need::Optional, "\"\"", [](P p, V v) { p.petsc_options = v.s; },
-       kMinimize},
-      {"phase", "solver_view", Type::Bool, kAny, Need::Optional, "false", [](P p, V v) { p.solver_view = v.b; },
-       kMinimize},
-      // default 0: half the neighbor cutoff, r_max + skin / 2 (plan.cpp)
-      {"phase", "migrate_distance", Type::Float, kPositive, Need::Optional, nullptr,
-       [](P p, V v) { p.migrate_distance = v.x; }, kMinimize},
+       [](P p, V v) { p.output_every = v.i; }},
   };
   return keys;
 }
@@ -279,13 +231,6 @@ const std::vector<std::string>& section_names() {
 bool is_identifier(const std::string& s) {
   return !s.empty() && std::all_of(s.begin(), s.end(),
                                    [](unsigned char c) { return std::isalnum(c) || c == '.' || c == '_' || c == '-'; });
-}
-
-std::optional<PhaseKind> kind_from_name(const std::string& s) {
-  for (PhaseKind k : {PhaseKind::Gas, PhaseKind::Isotropic, PhaseKind::Relax, PhaseKind::Deform, PhaseKind::Minimize}) {
-    if (s == phase_kind_name(k)) return k;
-  }
-  return std::nullopt;
 }
 
 const char* type_name(const toml::node& n) {
@@ -324,7 +269,8 @@ std::string number_text(double x, Type type) {
   return buf;
 }
 
-bool convert(Type type, const Range& range, Extra extra, const toml::node& node, Value& out, Problem& problem) {
+bool convert(Type type, const Range& range, Extra extra, const char* choices, const toml::node& node, Value& out,
+             Problem& problem) {
   problem = {&node, "", ""};
   switch (type) {
     case Type::Int:
@@ -363,7 +309,7 @@ bool convert(Type type, const Range& range, Extra extra, const toml::node& node,
       break;
     }
   }
-  problem.what = check_extra(extra, out, type);
+  problem.what = check_extra(extra, choices, out, type);
   return problem.what.empty();
 }
 

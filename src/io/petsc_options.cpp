@@ -1,4 +1,4 @@
-#include "petsc_options.hpp"
+#include "pardem/io/petsc_options.hpp"
 
 #include <algorithm>
 #include <cctype>

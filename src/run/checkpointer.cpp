@@ -68,6 +68,8 @@ void restore_progress(const io::Job& job, const std::string& path, const io::Run
   progress.last_polar_tau = st.last_polar_tau;
   progress.max_inertial = st.max_inertial;
   progress.checkpoint_dt = st.dt;
+  progress.tau = st.tau;
+  progress.driver_state = st.driver_state;
 }
 
 Checkpointer::Checkpointer(const Comm& comm, const io::Job& job, std::string dir, bool enabled, bool quiet,
@@ -89,14 +91,8 @@ io::CheckpointIO Checkpointer::write(const Engine& engine, const std::string& pa
   st.phase = static_cast<std::int64_t>(phase);
   st.phase_step = phase_step;
   st.phase_name = phase < job_.phases.size() ? job_.phases[phase].name : "";
-  // tau at this step: of the phase that continues, or of the deform phase that just ended.
-  const size_t tp = phase_step > 0 || phase == 0 ? phase : phase - 1;
-  if (tp < job_.phases.size() && job_.phases[tp].kind == io::PhaseKind::Deform) {
-    const auto& ps = job_.phases[tp];
-    st.tau = phase_step > 0
-                 ? std::min(ps.tau_begin + static_cast<double>(phase_step) * engine.config().dt / ps.period, ps.tau_end)
-                 : ps.tau_end;
-  }
+  st.tau = progress_.tau;  // after this step, or at the end of the phase that just ended
+  if (driver_ && phase_step > 0) st.driver_state = driver_->state(engine);
   st.box = engine.box().lengths();
   st.box_ref = engine.box_ref().lengths();
   st.phase_box = phase_step > 0 ? progress_.phase_box : engine.box().lengths();  // a new phase would begin here

@@ -74,6 +74,23 @@ const std::vector<std::pair<io::Column, Emit>>& row_spec() {
       {C{"phi_sst", 1, false, "fraction strong and sticking"}, [](auto& r, auto& o) { o.push_back(r.g->frac_sst); }},
       {C{"max_overlap", 1, false, "largest overlap / smaller radius"},
        [](auto& r, auto& o) { o.push_back(r.g->max_overlap_ratio); }},
+      // Stress control (docs/physics.md, "Stress control"); strain-controlled rows: 0 and NaN.
+      {C{"control", 3, true, "per axis: 1 = the stress servo moves it, 0 = a prescribed strain (or a fixed box)"},
+       [](auto& r, auto& o) {
+         for (int a = 0; a < 3; ++a) o.push_back(r.control->stress[a] ? 1.0 : 0.0);
+       }},
+      {C{"stress_target", 3, false, "the servo's target sigma_aa on its axes (NaN elsewhere)"},
+       [](auto& r, auto& o) { put(o, r.control->target); }},
+      {C{"stress_servo", 3, false, "the contact stress sigma_aa the servo read for this step (NaN outside servo phases)"},
+       [](auto& r, auto& o) { put(o, r.control->measured); }},
+      {C{"q", 1, false, "sigma_zz - (sigma_xx + sigma_yy) / 2"},
+       [](auto& r, auto& o) { o.push_back(r.g->stress(2, 2) - 0.5 * (r.g->stress(0, 0) + r.g->stress(1, 1))); }},
+      {C{"q_over_p", 1, false, "q / p"},
+       [](auto& r, auto& o) {
+         o.push_back((r.g->stress(2, 2) - 0.5 * (r.g->stress(0, 0) + r.g->stress(1, 1))) / r.g->pressure);
+       }},
+      {C{"strain_vol", 1, false, "volumetric strain 1 - V/V0 (compression positive; V0 of the strain reference)"},
+       [](auto& r, auto& o) { o.push_back(1.0 - r.L.prod() / r.L0.prod()); }},
   };
   return spec;
 }

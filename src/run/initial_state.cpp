@@ -11,6 +11,7 @@
 #include "pardem/box/box.hpp"
 #include "pardem/core/constants.hpp"
 #include "pardem/core/error.hpp"
+#include "pardem/run/phase_kind.hpp"
 #include "pardem/core/log.hpp"
 #include "pardem/core/random.hpp"
 #include "pardem/io/checkpoint.hpp"
@@ -99,7 +100,7 @@ std::vector<ParticleRow> gas_rows(const Comm& comm, const io::Job& job, Vec3& L,
     vp += sphere_volume(r.radius);
   }
   const Vec3 a(job.box.aspect[0], job.box.aspect[1], job.box.aspect[2]);
-  L = a * std::cbrt(vp / job.phases[0].volume_fraction / (a[0] * a[1] * a[2]));
+  L = a * std::cbrt(vp / job.phases[0].number("volume_fraction") / (a[0] * a[1] * a[2]));
   place_randomly(all, L, rng);
   // Ids in spatial (Morton) order: memory order then follows space, for cache locality.
   std::vector<std::pair<std::uint64_t, size_t>> code(all.size());
@@ -111,7 +112,7 @@ std::vector<ParticleRow> gas_rows(const Comm& comm, const io::Job& job, Vec3& L,
     sorted[k] = all[code[k].second];
     sorted[k].id = static_cast<GlobalId>(k);
   }
-  const double sigma = job.phases[0].velocity / std::sqrt(3.0);
+  const double sigma = job.phases[0].number("velocity") / std::sqrt(3.0);
   Vec3 mean = Vec3::Zero();
   for (auto& r : sorted) {
     r.v = Vec3(rng.normal(), rng.normal(), rng.normal()) * sigma;
@@ -183,7 +184,7 @@ InitialState initial_state(const Comm& comm, const io::Job& job, const std::stri
                            std::int64_t& step, double& time) {
   InitialState init;
   Vec3& L = init.box;
-  const bool gas = !job.phases.empty() && job.phases[0].kind == io::PhaseKind::Gas && restart.empty();
+  const bool gas = !job.phases.empty() && phase_kind(job.phases[0].kind).info().creates_particles && restart.empty();
   const std::string source = restart.empty() ? job.particles.start_from : restart;
   // A device, a pipe or a directory is refused before anything opens it (issue 34).
   if (const std::string why = gas || source.empty() ? "" : io::input_file_problem(source); !why.empty()) {

@@ -43,12 +43,12 @@ struct Totals {
 // `dir`: the output folder, "" when nothing is written.
 minimize::Settings settings_of(const io::Job& job, const io::PhaseSpec& ps, double r_mean, const std::string& dir) {
   minimize::Settings s;
-  s.solver = minimize::solver_from_name(ps.solver);
-  s.force_tolerance = ps.force_tolerance;
-  s.max_iterations = ps.max_iterations;
-  s.energy_floor = ps.energy_floor * job.contact.kn * r_mean * r_mean;
-  s.petsc_options = ps.petsc_options;
-  if (ps.solver_view && !dir.empty()) s.view_file = dir + "/minimize-" + ps.name + "-solver.txt";
+  s.solver = minimize::solver_from_name(ps.text("solver"));
+  s.force_tolerance = ps.number("force_tolerance");
+  s.max_iterations = ps.integer("max_iterations");
+  s.energy_floor = ps.number("energy_floor") * job.contact.kn * r_mean * r_mean;
+  s.petsc_options = ps.text("petsc_options");
+  if (ps.flag("solver_view") && !dir.empty()) s.view_file = dir + "/minimize-" + ps.name + "-solver.txt";
   s.where = job.locate("phase." + ps.name);
   return s;
 }
@@ -103,7 +103,7 @@ void write_outputs(const std::string& dir, const std::string& phase, const io::P
                "{\"phase\": \"%s\", \"solver\": \"%s\", \"force_tolerance\": %.17g, \"stop\": \"%s\", "
                "\"iterations\": %ld, \"evaluations\": %ld, \"solves\": %ld, \"residual\": %.17g, "
                "\"energy\": %.17g, \"mean_fn\": %.17g, \"volume_fraction\": %.17g, \"wall_seconds\": %.6f}\n",
-               phase.c_str(), ps.solver.c_str(), ps.force_tolerance, minimize::stop_name(r.stop), t.iterations,
+               phase.c_str(), ps.text("solver").c_str(), ps.number("force_tolerance"), minimize::stop_name(r.stop), t.iterations,
                t.evaluations, t.solves, r.residual(), r.energy, t.mean_fn, volume_fraction, t.seconds);
   std::fclose(f);
 }
@@ -131,22 +131,23 @@ void Simulation::run_minimize(size_t index) {
   engine_->set_clock(engine_->step_count() + 1, engine_->time());
   ++progress_.steps_done;
   const minimize::Result& r = t.last;
-  minimizations_.push_back({ps.name, ps.solver, minimize::stop_name(r.stop), t.iterations, t.evaluations, t.solves,
+  minimizations_.push_back({ps.name, ps.text("solver"), minimize::stop_name(r.stop), t.iterations, t.evaluations, t.solves,
                             r.residual(), r.energy, t.mean_fn, t.seconds});
   const bool met = r.stop == minimize::Stop::Converged || r.stop == minimize::Stop::Unjammed;
   if (!opt_.quiet)
     log_info(
         format("phase %s: %s %s after %ld iterations, %ld evaluations (%ld solves, %.3f s): "
                "max|F|/<f_n> = %.3g (tolerance %.3g), E_el = %.6g, <f_n> = %.6g%s",
-               ps.name.c_str(), ps.solver.c_str(), minimize::stop_name(r.stop), t.iterations, t.evaluations, t.solves,
-               t.seconds, r.residual(), ps.force_tolerance, r.energy, t.mean_fn, met ? "" : " - NOT converged"));
+               ps.name.c_str(), ps.text("solver").c_str(), minimize::stop_name(r.stop), t.iterations, t.evaluations, t.solves,
+               t.seconds, r.residual(), ps.number("force_tolerance"), r.energy, t.mean_fn, met ? "" : " - NOT converged"));
   {
     ScopedTimer timer(engine_->timers(), Section::Analysis);
     const GlobalQuantities g = measure();
-    outputs_->row(*engine_, index, NAN, Vec3::Zero(), progress_.strain_reference, g);
+    outputs_->row(*engine_, index, NAN, Vec3::Zero(), progress_.strain_reference, g, AxisControl{});
     if (opt_.write_files && comm_.root()) write_outputs(output_dir(), ps.name, ps, t, history, g.volume_fraction);
   }
   engine_->free_samples();
+  progress_.tau = NAN;  // (no element test continues through a minimisation)
   progress(index, 1, 1, NAN, true);
   outputs_->particles(*engine_, ps.name);
   // Signals were not voted during the solve: vote now.

@@ -83,12 +83,12 @@ void Outputs::check_space() const {
 }
 
 void Outputs::row(const Engine& engine, size_t phase, double tau, const Vec3& rate, const Vec3& strain_reference,
-                  const GlobalQuantities& g) {
+                  const GlobalQuantities& g, const AxisControl& control) {
   check_space();
   if (!series_) return;
   ScopedTimer t(timers_, Section::IO);
   const RowData r{engine.step_count(),    engine.time(),    tau,  static_cast<int>(phase),
-                  engine.box().lengths(), strain_reference, rate, &g};
+                  engine.box().lengths(), strain_reference, rate, &g, &control};
   series_->append(timeseries_row(r));
 }
 

@@ -4,8 +4,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "pardem/core/error.hpp"
 #include "pardem/core/log.hpp"
 #include "pardem/run/box_driver.hpp"
+#include "pardem/run/phase_kind.hpp"
 #include "pardem/run/simulation.hpp"
 
 namespace pardem {
@@ -25,54 +27,88 @@ void Simulation::run() {
     ScopedTimer t(engine_->timers(), Section::Analysis);
     if (progress_.from_checkpoint) engine_->record_without_advancing();
     const GlobalQuantities g = measure();
-    outputs_->row(*engine_, 0, NAN, Vec3::Zero(), progress_.strain_reference, g);
+    outputs_->row(*engine_, 0, NAN, Vec3::Zero(), progress_.strain_reference, g, AxisControl{});
   }
   for (size_t k = progress_.resume_phase; k < plan_.size(); ++k)
     run_phase(k, k == progress_.resume_phase ? progress_.resume_step : 0);
   final_report();
 }
 
-// The row of an output step; returns true when a relax phase's criteria hold.
-bool Simulation::measure_step(size_t index, double tau, bool row, bool deform) {
+// The row of an output step; returns true when the driver's stop test says the phase is done.
+bool Simulation::measure_step(size_t index, double tau, bool row, BoxDriver& driver) {
   if (!row) return false;
-  const io::PhaseSpec& ps = plan_[index].spec;
   const GlobalQuantities g = measure();
-  outputs_->row(*engine_, index, tau, progress_.strain_rate, progress_.strain_reference, g);
-  if (deform) progress_.max_inertial = std::max(progress_.max_inertial, g.inertial_number);
-  if (ps.kind != io::PhaseKind::Relax || !(ps.kinetic_ratio > 0 || ps.unbalanced_force > 0)) return false;
-  const double ratio = (g.e_kin + g.e_kin_rot) / g.e_el_normal;
-  const bool met = (ps.kinetic_ratio == 0 || ratio < ps.kinetic_ratio) &&
-                   (ps.unbalanced_force == 0 || g.mean_unbalanced < ps.unbalanced_force);
-  if (met && !opt_.quiet)
-    log_info(format("phase %s: relaxed at t = %.6g: E_kin/E_el = %.3g, unbalanced force %.3g", ps.name.c_str(),
-                    engine_->time(), ratio, g.mean_unbalanced));
+  outputs_->row(*engine_, index, tau, progress_.strain_rate, progress_.strain_reference, g, driver.control());
+  if (plan_[index].kind->has_tau()) progress_.max_inertial = std::max(progress_.max_inertial, g.inertial_number);
+  std::string why;
+  const bool met = driver.done(g, *engine_, why);
+  if (met && !opt_.quiet) log_info(format("phase %s: %s", plan_[index].spec.name.c_str(), why.c_str()));
   return met;
 }
 
+// A phase after one whose end box was not known in advance (a stress servo's) is planned again
+// from the box it begins at, with every phase after it; the new plan must still fit the
+// decomposition (checked as at the start).
+void Simulation::replan_from(size_t index) {
+  bool unknown = false;
+  for (size_t k = 0; k < index; ++k) unknown = unknown || !plan_[k].box_end_known;
+  if (!unknown) return;
+  RunProgress from = progress_;
+  from.resume_phase = index;
+  from.resuming = false;
+  from.resume_step = 0;
+  std::vector<PhasePlan> next =
+      plan_phases(job_, derived_, from, totals_.volume, engine_->box().lengths());
+  for (size_t k = index; k < plan_.size(); ++k) plan_[k] = next[k];
+  try {
+    check_plan_fits(job_, plan_, engine_->box().lengths(), engine_->cutoff(), engine_->decomposition());
+  } catch (const Error& e) {
+    throw Error(format("phase %s begins at box %.5g x %.5g x %.5g (where the stress servo of an earlier phase left "
+                       "it), too small for this decomposition: %s; continue from the last checkpoint on fewer ranks",
+                       plan_[index].spec.name.c_str(), engine_->box().length(0), engine_->box().length(1),
+                       engine_->box().length(2), e.what()));
+  }
+}
+
+// The requested tau values (output.polar_tau) a phase has still to reach, ascending.
+std::vector<double> Simulation::polar_targets(bool has_tau, const BoxDriver& driver, std::int64_t first_step) const {
+  std::vector<double> polar;
+  if (has_tau)
+    for (double tau : job_.output.polar_tau)
+      if (tau >= driver.tau(0) && tau <= driver.end_tau() && (first_step == 0 || tau > driver.tau(first_step)))
+        polar.push_back(tau);
+  std::sort(polar.begin(), polar.end());
+  return polar;
+}
+
 void Simulation::run_phase(size_t index, std::int64_t first_step) {
-  if (plan_[index].spec.kind == io::PhaseKind::Minimize) return run_minimize(index);
+  if (first_step == 0) replan_from(index);
+  if (plan_[index].kind->minimizes()) return run_minimize(index);
   const PhasePlan& p = plan_[index];
   const io::PhaseSpec& ps = p.spec;
-  const bool deform = ps.kind == io::PhaseKind::Deform;
+  const PhaseKind& kind = *p.kind;
   if (first_step == 0) progress_.phase_box = engine_->box().lengths();
-  if (deform && ps.tau_begin == 0.0 && first_step == 0) {  // the element test starts here
+  if (kind.starts_test(ps) && first_step == 0) {  // the element test starts here
     progress_.strain_reference = progress_.phase_box;
     progress_.has_reference = true;
   }
-  const auto driver = make_box_driver(p, progress_.phase_box, progress_.strain_reference, derived_.dt);
-  std::vector<double> polar;  // requested tau values this phase has still to reach, ascending
-  if (deform)
-    for (double tau : job_.output.polar_tau)
-      if (tau >= ps.tau_begin && tau <= ps.tau_end && (first_step == 0 || tau > driver->tau(first_step)))
-        polar.push_back(tau);
-  std::sort(polar.begin(), polar.end());
+  const DriverStart start{progress_.phase_box, progress_.strain_reference, derived_.dt, derived_, job_};
+  const std::unique_ptr<BoxDriver> driver = kind.driver(p, start);
+  if (first_step > 0) {
+    driver->restore(progress_.driver_state);
+    progress_.tau = driver->tau(first_step);
+  }
+  driver->begin(*engine_);
+  checkpointer_->set_driver(driver.get());
+  const std::vector<double> polar = polar_targets(kind.has_tau(), *driver, first_step);
+  const double tau_begin = driver->tau(0);
   size_t next_polar = 0;
-  if (next_polar < polar.size() && polar[next_polar] == ps.tau_begin) {  // the state right now,
-    if (progress_.last_polar_tau != ps.tau_begin) {  // unless the previous phase ended there and wrote it
+  if (next_polar < polar.size() && polar[next_polar] == tau_begin) {  // the state right now,
+    if (progress_.last_polar_tau != tau_begin) {  // unless the previous phase ended there and wrote it
       ScopedTimer t(engine_->timers(), Section::Analysis);
       // (freed after the last output step, or none yet after a restart)
       if (!engine_->samples_current()) engine_->record_without_advancing();
-      outputs_->polar(*engine_, index, ps.tau_begin, measure_polar());
+      outputs_->polar(*engine_, index, tau_begin, measure_polar());
     }
     ++next_polar;
   }
@@ -90,9 +126,10 @@ void Simulation::run_phase(size_t index, std::int64_t first_step) {
     progress_.phase_step = k;  // (if this step blows up, the emergency checkpoint is of its start)
     step(target.lengths, row || polar_due || snapshot);
     ++progress_.steps_done;
+    progress_.tau = tau;
     if (row || polar_due) {
       ScopedTimer timer(engine_->timers(), Section::Analysis);
-      criteria_met = measure_step(index, tau, row, deform);
+      criteria_met = measure_step(index, tau, row, *driver);
       for (; next_polar < polar.size() && tau >= polar[next_polar]; ++next_polar)
         outputs_->polar(*engine_, index, polar[next_polar], measure_polar());
     }
@@ -106,11 +143,13 @@ void Simulation::run_phase(size_t index, std::int64_t first_step) {
     if (checkpointer_->stop_requested() && kk < p.steps) break;
   }
   const bool finished = criteria_met || k >= p.steps;
-  if (ps.kind == io::PhaseKind::Relax && (ps.kinetic_ratio > 0 || ps.unbalanced_force > 0) && !criteria_met &&
-      finished && !opt_.quiet)
-    log_info(format("phase %s: reached its duration before the relaxation criteria", ps.name.c_str()));
+  if (const std::string note = driver->unfinished(); !criteria_met && finished && !note.empty() && !opt_.quiet)
+    log_info(format("phase %s: %s", ps.name.c_str(), note.c_str()));
   progress_.strain_rate = Vec3::Zero();
   if (!finished) checkpointer_->throw_interrupted(*engine_);  // a signal arrived: the checkpoint is written
+  driver->end(*engine_);
+  checkpointer_->set_driver(nullptr);
+  progress_.tau = driver->end_tau();
   // Steps a relax phase did not need no longer count towards the ETA.
   total_steps_planned_ -= p.steps - std::min<std::int64_t>(k + 1, p.steps);
   progress(index, std::min<std::int64_t>(k + 1, p.steps), p.steps, NAN, true);

@@ -6,6 +6,7 @@
 #include "pardem/core/error.hpp"
 #include "pardem/core/log.hpp"
 #include "pardem/decomposition/factory.hpp"
+#include "pardem/run/phase_kind.hpp"
 #include "pardem/run/plan.hpp"
 
 namespace pardem {
@@ -18,7 +19,7 @@ namespace {
 void check_minimize_margins(const io::Job& job, const std::vector<PhasePlan>& plan, const Decomposition& dec,
                             double rc) {
   for (const auto& p : plan) {
-    if (p.spec.kind != io::PhaseKind::Minimize || p.steps == 0) continue;
+    if (!p.kind->minimizes() || p.steps == 0) continue;
     const double layer = rc + 2.0 * p.migrate_distance;
     std::array<double, 3> halo;
     for (int a = 0; a < 3; ++a) halo[a] = layer / p.box_min[a];
@@ -37,11 +38,27 @@ void check_minimize_margins(const io::Job& job, const std::vector<PhasePlan>& pl
 double widest_layer(const std::vector<PhasePlan>& plan, double rc) {
   double layer = rc;
   for (const auto& p : plan)
-    if (p.spec.kind == io::PhaseKind::Minimize && p.steps > 0) layer = std::max(layer, rc + 2.0 * p.migrate_distance);
+    if (p.kind->minimizes() && p.steps > 0) layer = std::max(layer, rc + 2.0 * p.migrate_distance);
   return layer;
 }
 
 }  // namespace
+
+void check_plan_fits(const io::Job& job, const std::vector<PhasePlan>& plan, const Vec3& box, double rc,
+                     const Decomposition& dec) {
+  Vec3 Lmin = box;
+  for (const auto& p : plan) Lmin = Lmin.cwiseMin(p.box_min);
+  std::array<double, 3> halo;
+  for (int a = 0; a < 3; ++a) {
+    if (Lmin[a] < 3.0 * rc)
+      throw Error(format("%s: the box becomes %.5g long along %c, less than three neighbor cutoffs (3 x (2 r_max + "
+                         "skin) = %.5g)",
+                         job.file.c_str(), Lmin[a], "xyz"[a], 3.0 * rc));
+    halo[a] = rc / Lmin[a];
+  }
+  dec.check_halo(halo);
+  check_minimize_margins(job, plan, dec, rc);
+}
 
 std::unique_ptr<Decomposition> job_decomposition(const io::Job& job, const std::vector<PhasePlan>& plan,
                                                  const Vec3& box, double rc, const Comm& comm) {
@@ -72,7 +89,8 @@ std::unique_ptr<Decomposition> job_decomposition(const io::Job& job, const std::
                    job.locate("decomposition.grid").c_str(), dims[a], "xyz"[a], Lmin[a] / dims[a], rc));
   }
   DecompositionRequest request;
-  request.kind = job.decomposition.kind == "metis" ? DecompositionKind::Metis : DecompositionKind::Cartesian;
+  request.kind = job.decomposition.kind == io::Job::Decomposition::Kind::Metis ? DecompositionKind::Metis
+                                                                             : DecompositionKind::Cartesian;
   request.grid = dims;
   request.smallest_box = Lmin;
   request.cutoff = rc;
@@ -106,7 +124,7 @@ Derived derive_physics(const io::Job& job, const ParticleTotals& totals, bool fo
   d.largest = contact::normal_timing(law, mass(d.r_max), mass(d.r_max));
   d.tangential_smallest = contact::tangential_timing(law, d.m_min, d.m_min);
   d.kernel =
-      force_general_kernel || job.contact.kernel == "general" ? KernelChoice::general() : KernelChoice::for_scene(law);
+      force_general_kernel || job.contact.general_kernel ? KernelChoice::general() : KernelChoice::for_scene(law);
 
   if (d.smallest.overdamped) {
     throw JobError(
@@ -153,14 +171,15 @@ EngineConfig engine_config(const io::Job& job, const Derived& d) {
   c.law = {k.kn, k.kt, k.gamma_n, k.gamma_t, k.mu};
   c.damping = {job.damping.translational, job.damping.rotational};
   c.kernel = d.kernel;
-  c.integrator = job.time.integrator == "half-step" ? Integrator::HalfStep : Integrator::Predictor;
+  c.integrator = job.time.integrator == io::Job::Time::Scheme::HalfStep ? Integrator::HalfStep : Integrator::Predictor;
   c.dt = d.dt;
   c.skin = job.neighbors.skin;
   c.r_max = d.r_max;
   c.max_overlap = job.safety.max_overlap;
   c.tc_min = d.tc_min;
   const auto& dec = job.decomposition;
-  c.rebalance_threshold = dec.kind == "metis" && dec.rebalance ? dec.rebalance_threshold : 0.0;
+  c.rebalance_threshold =
+      dec.kind == io::Job::Decomposition::Kind::Metis && dec.rebalance ? dec.rebalance_threshold : 0.0;
   return c;
 }
 
@@ -171,75 +190,23 @@ EngineConfig engine_config(const io::Job& job, const Derived& d) {
 std::vector<PhasePlan> plan_phases(const io::Job& job, const Derived& derived, const RunProgress& progress,
                                    double particle_volume, const Vec3& current) {
   Vec3 L = progress.phase_box;
-  bool have_reference = progress.has_reference;
-  Vec3 reference = progress.strain_reference;
+  PlanContext c{job, derived, particle_volume, false, progress.strain_reference, progress.has_reference};
   const size_t resume_phase = progress.resume_phase;
   std::vector<PhasePlan> plan;
   for (size_t k = 0; k < job.phases.size(); ++k) {
-    const io::PhaseSpec& ps = job.phases[k];
     PhasePlan p;
-    p.spec = ps;
+    p.spec = job.phases[k];
+    p.kind = &phase_kind(p.spec.kind);
     if (k < resume_phase) {
       p.box_begin = p.box_end = p.box_min = current;
       plan.push_back(p);
       continue;
     }
     p.box_begin = L;
-    switch (ps.kind) {
-      case io::PhaseKind::Gas:
-      case io::PhaseKind::Relax:
-        p.box_end = L;
-        p.steps = static_cast<std::int64_t>(std::ceil(ps.duration / derived.dt - 1e-9));
-        break;
-      case io::PhaseKind::Isotropic: {
-        // The volume fraction scales as 1/V: the current one is known from the initial plan.
-        const double v_now = particle_volume / (L[0] * L[1] * L[2]);
-        p.box_end = L * std::cbrt(v_now / ps.volume_fraction);
-        p.steps = static_cast<std::int64_t>(std::ceil(ps.duration / derived.dt - 1e-9));
-        break;
-      }
-      case io::PhaseKind::Minimize: {
-        // One step of the plan (time stands still); the box is scaled affinely first, if asked.
-        const double v_now = particle_volume / (L[0] * L[1] * L[2]);
-        p.box_end = ps.volume_fraction > 0 ? Vec3(L * std::cbrt(v_now / ps.volume_fraction)) : L;
-        p.steps = 1;
-        p.migrate_distance = ps.migrate_distance > 0 ? ps.migrate_distance : derived.r_max + 0.5 * job.neighbors.skin;
-        break;
-      }
-      case io::PhaseKind::Deform: {
-        if (ps.tau_begin == 0.0 && !(k == resume_phase && progress.resuming && progress.resume_step > 0)) {
-          reference = L;
-          have_reference = true;
-        } else if (!have_reference) {
-          throw JobError(
-              format("%s: phase '%s' starts at tau_begin = %g but no earlier deform "
-                     "phase starts the cycle at tau = 0 (the reference box is unknown)",
-                     job.locate("phase." + ps.name + ".tau_begin").c_str(), ps.name.c_str(), ps.tau_begin));
-        }
-        p.cycle.L0 = reference;
-        p.cycle.period = ps.period;
-        Vec3 wgt(ps.direction[0], ps.direction[1], ps.direction[2]);
-        double amp = ps.strain_amplitude;
-        if (ps.volume_fraction_max > 0) {
-          const double v0 = particle_volume / reference.prod();
-          if (!(ps.volume_fraction_max > v0)) {
-            throw JobError(
-                format("%s: volume_fraction_max = %g must exceed the volume fraction "
-                       "at tau = 0 (%.4g)",
-                       job.locate("phase." + ps.name + ".volume_fraction_max").c_str(), ps.volume_fraction_max, v0));
-          }
-          amp = amplitude_for_volume_ratio(wgt, v0 / ps.volume_fraction_max);
-        }
-        p.cycle.e = amp * wgt;
-        p.box_begin = p.cycle.lengths(ps.tau_begin);
-        p.box_end = p.cycle.lengths(ps.tau_end);
-        p.steps = static_cast<std::int64_t>(std::ceil((ps.tau_end - ps.tau_begin) * ps.period / derived.dt - 1e-9));
-        break;
-      }
-    }
-    p.box_min = p.box_begin.cwiseMin(p.box_end);
-    if (ps.kind == io::PhaseKind::Deform && ps.tau_begin < 0.5 && ps.tau_end > 0.5)
-      p.box_min = p.box_min.cwiseMin(p.cycle.lengths(0.5));
+    p.box_min = Vec3::Constant(INFINITY);
+    c.resumed_inside = k == resume_phase && progress.resuming && progress.resume_step > 0;
+    p.kind->plan(c, p);
+    p.box_min = p.box_min.cwiseMin(p.box_begin).cwiseMin(p.box_end);
     L = p.box_end;
     plan.push_back(p);
   }

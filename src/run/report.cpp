@@ -6,6 +6,7 @@
 
 #include "pardem/core/log.hpp"
 #include "pardem/minimize/petsc_session.hpp"
+#include "pardem/run/phase_kind.hpp"
 #include "pardem/run/simulation.hpp"
 
 namespace pardem {
@@ -51,7 +52,7 @@ std::vector<std::string> Simulation::describe() const {
                        d.kernel.friction ? "on" : "off (mu = 0)", d.kernel.damping ? "on" : "off",
                        job_.neighbors.skin));
   if (std::any_of(plan_.begin(), plan_.end(), [](const PhasePlan& p) {
-        return p.spec.kind == io::PhaseKind::Minimize && p.spec.solver != "fire";
+        return p.kind->minimizes() && p.spec.text("solver") != "fire";
       })) {
     std::string env;
     for (const auto& name : minimize::ignored_petsc_environment()) env += (env.empty() ? "" : ", ") + name;
@@ -61,18 +62,21 @@ std::vector<std::string> Simulation::describe() const {
         (env.empty() ? std::string() : "; " + env + " set in the environment: ignored"));
   }
   std::int64_t total = 0;
+  bool servo_before = false;  // the boxes from here on are where a stress servo will leave them
   for (const auto& p : plan_) {
     total += p.steps;
-    std::string extra;
-    if (p.spec.kind == io::PhaseKind::Deform)
-      extra = format(", tau %.3g -> %.3g, period %.6g", p.spec.tau_begin, p.spec.tau_end, p.spec.period);
-    out.push_back(format(
-        "phase %-10s %-9s %9lld steps (t = %.6g), box %.5g x %.5g x %.5g -> "
-        "%.5g x %.5g x %.5g%s",
-        p.spec.name.c_str(), io::phase_kind_name(p.spec.kind), static_cast<long long>(p.steps), p.steps * d.dt,
-        p.box_begin[0], p.box_begin[1], p.box_begin[2], p.box_end[0], p.box_end[1], p.box_end[2], extra.c_str()));
+    const std::string extra = p.kind->describe(p);
+    const std::string end = p.box_end_known ? format("%.5g x %.5g x %.5g", p.box_end[0], p.box_end[1], p.box_end[2])
+                                            : std::string("(the servo's)");
+    const std::string begin = servo_before ? std::string("(after the servo)")
+                                           : format("%.5g x %.5g x %.5g", p.box_begin[0], p.box_begin[1], p.box_begin[2]);
+    out.push_back(format("phase %-10s %-9s %9lld steps (t = %.6g), box %s -> %s%s", p.spec.name.c_str(),
+                         p.spec.kind.c_str(), static_cast<long long>(p.steps), p.steps * d.dt, begin.c_str(),
+                         servo_before && p.box_end_known ? "(planned when it begins)" : end.c_str(), extra.c_str()));
+    servo_before = servo_before || !p.box_end_known;
   }
-  out.push_back(format("total: %lld steps (at most; relax phases may end early), %.4g particle-steps",
+  out.push_back(format("total: %lld steps (at most; relax and isotropic-to-pressure phases may end early), %.4g "
+                       "particle-steps",
                        static_cast<long long>(total), static_cast<double>(total) * totals_.count));
   return out;
 }

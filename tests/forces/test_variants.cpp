@@ -26,7 +26,7 @@ std::vector<ParticleState> run(const std::string& path, bool general, long every
   Comm comm;
   RunOptions o = test::quiet_options();
   o.force_general_kernel = general;
-  Simulation sim(comm, io::load_job(path, {"output.every=" + std::to_string(every)}), o);
+  Simulation sim(comm, pardem::load_job(path, {"output.every=" + std::to_string(every)}), o);
   sim.run();
   return sim.gather_state();
 }

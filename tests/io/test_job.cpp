@@ -1,6 +1,7 @@
 // load_job(): a full job file, defaults, --set overrides, and one fixture per kind of mistake
 // (tests/io/jobs/), each checked for the file:line, the key path and the reason.
 #include "pardem/io/job.hpp"
+#include "pardem/run/phase_kind.hpp"
 
 #include <gtest/gtest.h>
 
@@ -17,8 +18,7 @@ namespace {
 
 using pardem::JobError;
 using pardem::io::Job;
-using pardem::io::load_job;
-using pardem::io::PhaseKind;
+using pardem::load_job;
 
 std::string fixture(const std::string& name) { return std::string(PARDEM_SOURCE_DIR) + "/tests/io/jobs/" + name; }
 
@@ -71,34 +71,34 @@ TEST(Job, ValidFileHasEveryValue) {
   ASSERT_EQ(j.phases.size(), 4u);
   const auto& gas = j.phases[0];
   EXPECT_EQ(gas.name, "fill");
-  EXPECT_EQ(gas.kind, PhaseKind::Gas);
-  EXPECT_EQ(gas.volume_fraction, 0.3);
-  EXPECT_EQ(gas.velocity, 1.5);
-  EXPECT_EQ(gas.duration, 2.0);
+  EXPECT_EQ(gas.kind, "gas");
+  EXPECT_EQ(gas.number("volume_fraction"), 0.3);
+  EXPECT_EQ(gas.number("velocity"), 1.5);
+  EXPECT_EQ(gas.number("duration"), 2.0);
   EXPECT_EQ(gas.output_every, 0);
   EXPECT_EQ(gas.line, 45);
   const auto& iso = j.phases[1];
   EXPECT_EQ(iso.name, "squeeze");
-  EXPECT_EQ(iso.kind, PhaseKind::Isotropic);
-  EXPECT_EQ(iso.volume_fraction, 0.62);
-  EXPECT_EQ(iso.duration, 10.0);
+  EXPECT_EQ(iso.kind, "isotropic");
+  EXPECT_EQ(iso.number("volume_fraction"), 0.62);
+  EXPECT_EQ(iso.number("duration"), 10.0);
   EXPECT_EQ(iso.output_every, 100);
   EXPECT_EQ(iso.line, 52);
   const auto& relax = j.phases[2];
-  EXPECT_EQ(relax.kind, PhaseKind::Relax);
-  EXPECT_EQ(relax.duration, 20.0);
-  EXPECT_EQ(relax.kinetic_ratio, 1e-6);
-  EXPECT_EQ(relax.unbalanced_force, 1e-3);
+  EXPECT_EQ(relax.kind, "relax");
+  EXPECT_EQ(relax.number("duration"), 20.0);
+  EXPECT_EQ(relax.number("kinetic_ratio"), 1e-6);
+  EXPECT_EQ(relax.number("unbalanced_force"), 1e-3);
   const auto& deform = j.phases[3];
   EXPECT_EQ(deform.name, "load");
-  EXPECT_EQ(deform.kind, PhaseKind::Deform);
-  EXPECT_EQ(deform.direction, (std::array<double, 3>{0, 0, 1}));
-  EXPECT_EQ(deform.strain_amplitude, 0.05);
-  EXPECT_EQ(deform.volume_fraction_max, 0.0);
-  EXPECT_EQ(deform.period, 100.0);
-  EXPECT_EQ(deform.tau_begin, 0.0);
-  EXPECT_EQ(deform.tau_end, 0.5);
-  EXPECT_EQ(deform.duration, 50.0);  // (tau_end - tau_begin) * period
+  EXPECT_EQ(deform.kind, "deform");
+  EXPECT_EQ(deform.triple("direction"), (std::array<double, 3>{0, 0, 1}));
+  EXPECT_EQ(deform.number("strain_amplitude"), 0.05);
+  EXPECT_EQ(deform.number("volume_fraction_max"), 0.0);
+  EXPECT_EQ(deform.number("period"), 100.0);
+  EXPECT_EQ(deform.number("tau_begin"), 0.0);
+  EXPECT_EQ(deform.number("tau_end"), 0.5);
+  EXPECT_EQ(deform.number("duration"), 50.0);  // (tau_end - tau_begin) * period
   EXPECT_EQ(deform.line, 66);
 }
 
@@ -150,12 +150,12 @@ TEST(Job, MinimalFileGetsDefaults) {
   EXPECT_TRUE(j.output.timeseries);
   EXPECT_EQ(j.safety.max_overlap, 0.6);
   ASSERT_EQ(j.phases.size(), 2u);
-  EXPECT_EQ(j.phases[0].velocity, 0.0);
-  EXPECT_EQ(j.phases[0].duration, 0.0);  // a gas phase may have no constant-volume run
-  EXPECT_EQ(j.phases[1].direction, (std::array<double, 3>{0, 0, 1}));
-  EXPECT_EQ(j.phases[1].volume_fraction_max, 0.7);
-  EXPECT_EQ(j.phases[1].tau_begin, 0.0);
-  EXPECT_EQ(j.phases[1].duration, 10.0);
+  EXPECT_EQ(j.phases[0].number("velocity"), 0.0);
+  EXPECT_EQ(j.phases[0].number("duration"), 0.0);  // a gas phase may have no constant-volume run
+  EXPECT_EQ(j.phases[1].triple("direction"), (std::array<double, 3>{0, 0, 1}));
+  EXPECT_EQ(j.phases[1].number("volume_fraction_max"), 0.7);
+  EXPECT_EQ(j.phases[1].number("tau_begin"), 0.0);
+  EXPECT_EQ(j.phases[1].number("duration"), 10.0);
   EXPECT_EQ(j.locate("contact.gamma_n"), file + ": contact.gamma_n");
 }
 
@@ -174,9 +174,9 @@ TEST(Job, OverridesChangeValuesAndAreMarked) {
   EXPECT_EQ(j.name, "foo");  // a bare word is a string
   EXPECT_EQ(j.output_dir, "x y");
   EXPECT_EQ(j.box.aspect, (std::array<double, 3>{1, 2, 3}));
-  EXPECT_EQ(j.phases[3].period, 50.0);
-  EXPECT_EQ(j.phases[3].duration, 25.0);
-  EXPECT_EQ(j.phases[1].volume_fraction, 0.6);
+  EXPECT_EQ(j.phases[3].number("period"), 50.0);
+  EXPECT_EQ(j.phases[3].number("duration"), 25.0);
+  EXPECT_EQ(j.phases[1].number("volume_fraction"), 0.6);
   EXPECT_EQ(j.particles.seed, 8u);  // the last one wins
   for (const char* key : {"contact.kn", "job.name", "box.aspect", "phase.load.period", "particles.seed"}) {
     EXPECT_EQ(j.where.at(key), "--set") << key;
@@ -231,11 +231,11 @@ TEST(Job, PetscOptionsTakeSolverSettings) {
       "-tao_bncg_mat_lmvm_hist_size 2 -tao_bncg_mat_type lmvmdiagbroyden -tao_recycle_history  -TAO_LS_TYPE unit";
   const Job j =
       load_job(fixture("minimize.toml"), {"phase.pack.solver=lmvm", "phase.pack.petsc_options='" + accepted + "'"});
-  EXPECT_EQ(j.phases[1].petsc_options, accepted);
-  EXPECT_FALSE(j.phases[1].solver_view);
+  EXPECT_EQ(j.phases[1].text("petsc_options"), accepted);
+  EXPECT_FALSE(j.phases[1].flag("solver_view"));
   EXPECT_TRUE(load_job(fixture("minimize.toml"), {"phase.pack.solver=bncg", "phase.pack.solver_view=true"})
                   .phases[1]
-                  .solver_view);
+                  .flag("solver_view"));
 }
 
 TEST(Job, ErrorIsAUsageError) {
@@ -270,28 +270,48 @@ TEST(Job, EveryBadOverrideIsReported) {
   EXPECT_EQ(lines[1], "--set noequals: malformed override, expected key.path=value");
 }
 
-TEST(Job, PhaseKindNames) {
-  EXPECT_STREQ(pardem::io::phase_kind_name(PhaseKind::Gas), "gas");
-  EXPECT_STREQ(pardem::io::phase_kind_name(PhaseKind::Isotropic), "isotropic");
-  EXPECT_STREQ(pardem::io::phase_kind_name(PhaseKind::Relax), "relax");
-  EXPECT_STREQ(pardem::io::phase_kind_name(PhaseKind::Deform), "deform");
-  EXPECT_STREQ(pardem::io::phase_kind_name(PhaseKind::Minimize), "minimize");
+// The registry: every kind once, in the order of docs/job-file.md, each with its io side.
+TEST(Job, PhaseKindsRegistered) {
+  std::vector<std::string> names;
+  for (const auto* k : pardem::phase_kinds()) names.push_back(k->name());
+  EXPECT_EQ(names, (std::vector<std::string>{"gas", "isotropic", "relax", "deform", "minimize", "triaxial", "mixed"}));
+  ASSERT_EQ(pardem::phase_kind_table().size(), names.size());
+  for (size_t k = 0; k < names.size(); ++k) EXPECT_EQ(pardem::phase_kind_table()[k]->name, names[k]);
+  EXPECT_EQ(&pardem::phase_kind("deform"), pardem::phase_kinds()[3]);
+}
+
+TEST(Job, ServoPhaseKeysAndDefaults) {
+  const Job j = load_job(fixture("servo.toml"));
+  ASSERT_EQ(j.phases.size(), 5u);
+  const auto& oed = j.phases[1];
+  EXPECT_EQ(oed.kind, "mixed");
+  EXPECT_EQ(oed.number("sigma_z"), 100.0);
+  EXPECT_TRUE(oed.has("strain_x"));
+  EXPECT_FALSE(oed.has("strain_y"));  // (held)
+  EXPECT_EQ(oed.number("gain"), 0.5);
+  EXPECT_EQ(oed.number("strain_limit"), 0.3);
+  EXPECT_FALSE(oed.has("max_strain_rate"));  // derived from the target (inertial number 1e-3)
+  const auto& shear = j.phases[2];
+  EXPECT_EQ(shear.text("axis"), "z");
+  EXPECT_EQ(shear.text("hold"), "lateral");
+  EXPECT_EQ(shear.text("strain_from"), "phase");
+  EXPECT_EQ(shear.number("axial_strain"), 0.2);
 }
 
 TEST(Job, MinimizePhaseKeysAndDefaults) {
   const Job j = load_job(fixture("minimize.toml"));
   ASSERT_EQ(j.phases.size(), 2u);
   const auto& p = j.phases[1];
-  EXPECT_EQ(p.kind, PhaseKind::Minimize);
-  EXPECT_EQ(p.volume_fraction, 0.66);
-  EXPECT_EQ(p.solver, "fire");
-  EXPECT_EQ(p.force_tolerance, 1e-8);
-  EXPECT_EQ(p.max_iterations, 5000);
-  EXPECT_EQ(p.energy_floor, 1e-20);  // defaults
-  EXPECT_EQ(p.petsc_options, "");
-  EXPECT_EQ(p.migrate_distance, 0.0);
+  EXPECT_EQ(p.kind, "minimize");
+  EXPECT_EQ(p.number("volume_fraction"), 0.66);
+  EXPECT_EQ(p.text("solver"), "fire");
+  EXPECT_EQ(p.number("force_tolerance"), 1e-8);
+  EXPECT_EQ(p.integer("max_iterations"), 5000);
+  EXPECT_EQ(p.number("energy_floor"), 1e-20);  // defaults
+  EXPECT_EQ(p.text("petsc_options"), "");
+  EXPECT_EQ(p.number("migrate_distance"), 0.0);
   const Job d = load_job(fixture("minimize.toml"), {"phase.pack.solver=\"lmvm\"", "phase.pack.force_tolerance=1e-10"});
-  EXPECT_EQ(d.phases[1].solver, "lmvm");
+  EXPECT_EQ(d.phases[1].text("solver"), "lmvm");
 }
 
 // One mistake each: the message is a single line and contains `expected` (which starts with the
@@ -410,7 +430,7 @@ const BadCase kBadCases[] = {
     {"UnknownPhaseKind",
      "unknown_kind.toml",
      {},
-     "unknown_kind.toml:23:8: phase.load.kind: must be one of gas, isotropic, relax, deform, minimize, got "
+     "unknown_kind.toml:23:8: phase.load.kind: must be one of gas, isotropic, relax, deform, minimize, triaxial, mixed, got "
      "'shear'"},
     {"MinimizeUnknownSolver",
      "minimize.toml",
@@ -528,6 +548,31 @@ const BadCase kBadCases[] = {
      "direction_zero.toml",
      {},
      "direction_zero.toml:24:13: phase.load.direction: must not be all zero"},
+    {"MixedStressAndStrainOnOneAxis",
+     "servo.toml",
+     {"phase.oedometer.strain_z=0.1"},
+     "--set phase.oedometer.strain_z=0.1: phase.oedometer.strain_z: axis z has a stress target (sigma_z) and a "
+     "strain target (strain_z): an axis is either stress- or strain-controlled"},
+    {"ServoGainAboveItsBound",
+     "servo.toml",
+     {"phase.shear.gain=2.0"},
+     "--set phase.shear.gain=2.0: phase.shear.gain: 2 is above the servo's bound 1"},
+    {"ServoKeyWithAVolumeFraction",
+     "servo.toml",
+     {"phase.press.ramp=3.0"},
+     "--set phase.press.ramp=3.0: phase.press.ramp: is for a target 'pressure' (this phase has volume_fraction)"},
+    {"ServoKeyWithoutAStressAxis",
+     "servo.toml",
+     {"phase.strained.max_strain_rate=0.1"},
+     "phase.strained.max_strain_rate: is for a stress-controlled axis"},
+    {"ServoZeroPressure",
+     "servo.toml",
+     {"phase.shear.pressure=0.0"},
+     "--set phase.shear.pressure=0.0: phase.shear.pressure: must be > 0, got 0"},
+    {"TriaxialUnknownAxis",
+     "servo.toml",
+     {"phase.shear.axis=w"},
+     "--set phase.shear.axis=w: phase.shear.axis: must be 'x', 'y' or 'z', got 'w'"},
     {"BadJobName", "bad_name.toml", {}, "bad_name.toml:3:8: job.name: must match [A-Za-z0-9._-]+, got 'bad job'"},
     {"TomlSyntaxError",
      "syntax_error.toml",

@@ -10,6 +10,7 @@
 #include <cstring>
 
 #include "../support/scenes.hpp"
+#include "pardem/run/phase_kind.hpp"
 #include "pardem/minimize/petsc_session.hpp"
 
 using namespace pardem;
@@ -48,7 +49,7 @@ struct Result {
 Result run(MPI_Comm c, const std::string& path, const RunOptions& options = test::quiet_options()) {
   minimize::ensure_petsc();  // collective on MPI_COMM_WORLD: before a run on MPI_COMM_SELF of rank 0
   Comm comm(c);
-  Simulation sim(comm, io::load_job(path), options);
+  Simulation sim(comm, pardem::load_job(path), options);
   sim.run();
   sim.evaluate_forces(true);  // (the state's forces again, recorded: measure() needs the contacts)
   return {sim.gather_state(), sim.measure(), sim.minimizations(), sim.step_count()};

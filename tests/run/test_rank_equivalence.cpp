@@ -31,7 +31,7 @@ struct Result {
 
 Result run(MPI_Comm c, const std::string& path) {
   Comm comm(c);
-  Simulation sim(comm, io::load_job(path), test::quiet_options());
+  Simulation sim(comm, pardem::load_job(path), test::quiet_options());
   sim.run();
   // One more recorded step, so measure() has this state's contacts.
   sim.step(sim.box().lengths(), true);

@@ -44,7 +44,7 @@ RunOptions options(const std::string& out, const std::string& restart = "") {
 std::vector<ParticleState> run(MPI_Comm c, const std::string& job, const std::string& out,
                                const std::string& restart = "") {
   Comm comm(c);
-  Simulation sim(comm, io::load_job(job), options(out, restart));
+  Simulation sim(comm, pardem::load_job(job), options(out, restart));
   sim.run();
   return sim.gather_state();
 }

@@ -122,7 +122,7 @@ TEST(Stability, LargeOverlapsAreDetected) {
   double reached = 0;
   const std::string m = message_of([&] {
     Comm comm;
-    Simulation sim(comm, io::load_job(dir + "/squeeze.toml"), test::quiet_options());
+    Simulation sim(comm, pardem::load_job(dir + "/squeeze.toml"), test::quiet_options());
     try {
       sim.run();
     } catch (...) {
@@ -203,7 +203,7 @@ TEST(Stability, WidePolydispersity) {
   test::write_file(dir + "/wide.toml", s.str());
   auto run = [&](MPI_Comm c) {
     Comm comm(c);
-    Simulation sim(comm, io::load_job(dir + "/wide.toml"), test::quiet_options());
+    Simulation sim(comm, pardem::load_job(dir + "/wide.toml"), test::quiet_options());
     sim.run();
     sim.step(sim.box().lengths(), true);
     return std::make_pair(sim.gather_state(), sim.measure());

@@ -4,3 +4,4 @@ pardem_add_test(test_rank_equivalence SOURCES run/test_rank_equivalence.cpp NP 2
 pardem_add_test(test_restart SOURCES run/test_restart.cpp NP 1 2 3 4)
 pardem_add_test(test_stability SOURCES run/test_stability.cpp NP 1 2)
 pardem_add_test(test_minimize_phase SOURCES run/test_minimize_phase.cpp NP 2 3)
+pardem_add_test(test_servo SOURCES run/test_servo.cpp NP 1 2 3)

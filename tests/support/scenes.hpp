@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "pardem/run/phase_kind.hpp"
 #include "pardem/core/random.hpp"
 #include "pardem/io/job.hpp"
 #include "pardem/io/particle_file.hpp"
@@ -72,7 +73,7 @@ inline io::Job particle_job(const std::string& dir, const std::string& name, con
     << "[particles]\nstart_from = \"" << name << ".csv\"\ndensity = 2000.0\n"
     << body;
   write_file(toml, s.str(), comm);
-  return io::load_job(toml, overrides);
+  return pardem::load_job(toml, overrides);
 }
 
 inline RunOptions quiet_options() {

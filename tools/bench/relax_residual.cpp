@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "pardem/run/phase_kind.hpp"
 #include "pardem/core/timer.hpp"
 #include "pardem/io/job.hpp"
 #include "pardem/run/simulation.hpp"
@@ -31,7 +32,7 @@ int main(int argc, char** argv) {
     RunOptions o;
     o.quiet = true;
     o.write_files = false;
-    Simulation sim(comm, io::load_job(argv[1], sets), o);
+    Simulation sim(comm, pardem::load_job(argv[1], sets), o);
     const double target = std::atof(argv[2]);
     const long max_steps = std::atol(argv[3]), every = std::atol(argv[4]);
     Engine& e = sim.engine();

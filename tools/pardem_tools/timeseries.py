@@ -4,6 +4,8 @@
     ts["s_dev"][ts.loading]                 # rows of the loading half-cycle (deform, tau <= 0.5)
     ts.mu, ts.period, ts.v_max, ts.particles
     ts.polar_at(0.5).density                # the polar group nearest to tau = 0.5
+    ts.stress_controlled, ts.servo_phases() # rows and phases of the stress servo
+    ts.q_over_p(), ts.strain_vol()          # q / p and 1 - V/V0 (older files: computed)
     ts.frame(), ts.polar_frame()            # the same as pandas DataFrames (if pandas is installed)
 
 Every dataset is read into memory once (the files are small: one row per output step). This is
@@ -215,8 +217,44 @@ class TimeSeries:
         tau = self.data["tau"]
         return self.deform & (np.nan_to_num(tau, nan=-1.0) >= 0.5)
 
+    @property
+    def stress_controlled(self):
+        """Rows where the stress servo moves at least one axis (``control`` = 1 on some axis;
+        docs/output-files.md). None in a file written before the servo (no ``control`` dataset)."""
+        if "control" not in self.data:
+            return np.zeros(len(self), dtype=bool)
+        return np.any(self.data["control"] == 1, axis=1)
+
+    def servo_phases(self, deviatoric=False):
+        """Indices of the phases with stress-controlled rows, in order. ``deviatoric``: only those
+        that also prescribe the strain of an axis (triaxial, mixed with a strain or a held axis),
+        leaving out the all-stress phases (an isotropic compression to a pressure)."""
+        rows = self.stress_controlled
+        if deviatoric:
+            rows = rows & np.any(self.data["control"] == 0, axis=1)
+        return [int(k) for k in np.unique(self.data["phase"][rows])]
+
+    def q_over_p(self, axis=2):
+        """q / p with ``axis`` (0, 1, 2) as the axial direction, q = sigma_aa - (the other two)/2
+        of ``stress``: the ``q_over_p`` column for z when the file has it, else from ``stress``
+        and ``pressure``."""
+        if axis == 2 and "q_over_p" in self.data:
+            return self.data["q_over_p"]
+        s = self.data["stress"]
+        diag = np.stack([s[:, a, a] for a in range(3)], axis=1)
+        q = diag[:, axis] - 0.5 * (diag.sum(axis=1) - diag[:, axis])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return q / self.data["pressure"]
+
+    def strain_vol(self):
+        """Volumetric strain 1 - V/V0, compression positive (V0: the strain reference box): the
+        ``strain_vol`` column, or 1 - prod(1 - strain) in a file written before it."""
+        if "strain_vol" in self.data:
+            return self.data["strain_vol"]
+        return 1.0 - np.prod(1.0 - self.data["strain"], axis=1)
+
     def phase_rows(self, kind):
-        """Rows of phases of the given kind ("gas", "isotropic", "relax", "deform")."""
+        """Rows of phases of the given kind ("gas", "isotropic", "relax", "deform", "triaxial", ...)."""
         idx = [i for i, p in enumerate(self.phases) if p.get("kind") == kind]
         return np.isin(self.data["phase"], idx)
 

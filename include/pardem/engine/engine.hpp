@@ -92,6 +92,17 @@ class Engine {
   void record_without_advancing();
   // Exact sums of the last recorded evaluation (evaluate_forces(true) or step(.., true)).
   ContactSums contact_sums() const;
+  // A stress servo's probe: while on, every force evaluation sums the diagonal of the contact
+  // virial exactly (forces/forces.hpp StressProbe; one extra reduction of 7 integers per step)
+  // and contact_stress_diagonal() is sigma_aa = (1/V) sum f_a d_a of the last evaluation
+  // (compression positive, contact part only). request_stiffness(): the next evaluation also
+  // sums the affine stiffness, contact_stiffness() = C_ab = d sigma_aa / d eps_bb (19 integers).
+  // Off (the default) costs nothing.
+  void watch_stress(bool on);
+  bool watching_stress() const { return watch_stress_; }
+  void request_stiffness() { probe_.stiffness = watch_stress_; }
+  Vec3 contact_stress_diagonal() const { return stress_diagonal_; }  // NaN until an evaluation while watching
+  Mat3 contact_stiffness() const { return stiffness_; }              // NaN until a requested evaluation
   // Migration, ghosts, keys and pair list now (at the same step on every rank).
   void rebuild();
   // Moves every particle to its owner under `next` and rebuilds (at the same step on every rank).
@@ -170,6 +181,7 @@ class Engine {
   void rebuild(bool new_keys, bool migrate);
   void move_to(std::unique_ptr<Decomposition> next);
   void measure_work();
+  void reduce_probe();
   void maybe_rebalance();
   void forces(bool record, double spring_dt, bool kick);
   bool rebuild_due(double max_displacement) const;
@@ -194,6 +206,10 @@ class Engine {
   bool samples_current_ = false;  // samples_ are of the present state
   ForceReport force_report_;
   ForceWorkspace force_work_;  // the force loop's packed records (scratch)
+  bool watch_stress_ = false;
+  StressProbe probe_;
+  Vec3 stress_diagonal_ = Vec3::Constant(NAN);
+  Mat3 stiffness_ = Mat3::Constant(NAN);
   bool non_finite_ = false;
   std::function<std::string()> blowup_handler_;
   std::int64_t total_particles_ = 0;

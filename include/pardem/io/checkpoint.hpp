@@ -39,6 +39,7 @@ struct RunState {
   std::string job_text, job_overrides, job_file;  // the job file, and the --set overrides run with it
   std::string run_id;                             // the run that wrote it ("" before run ids)
   std::int64_t particles = 0, contacts = 0;       // totals in the file
+  std::vector<double> driver_state;               // the box driver's own (a stress servo's), mid-phase
 };
 
 struct CheckpointIO {

@@ -8,45 +8,29 @@
 #include <string>
 #include <vector>
 
+#include "pardem/io/phase_kind.hpp"
+#include "pardem/io/schema.hpp"
+
 namespace pardem::io {
 
-enum class PhaseKind {
-  Gas,        // create N random non-overlapping spheres at a volume fraction, random velocities,
-              // then run `duration` at constant volume (must be the first phase, if present)
-  Isotropic,  // cosine-in-time isotropic change of the box to a target volume fraction
-  Relax,      // constant box until the kinetic-energy / unbalanced-force criteria hold or `duration`
-  Deform,     // element test: diagonal strain path L_a(tau), tau = t/period in [tau_begin, tau_end]
-  Minimize    // energy minimisation of the frictionless elastic energy in a fixed box (optionally
-              // scaled affinely to a volume fraction first); counts as one step, time stands still
-};
-
-const char* phase_kind_name(PhaseKind k);
-
+// One [[phase]] table: the keys every phase has, and those of its kind (by name, typed by the
+// kind's rows; defaults filled in). A kind's file reads its values with the accessors below.
 struct PhaseSpec {
-  std::string name;  // unique; used in output and messages
-  PhaseKind kind = PhaseKind::Relax;
-  double duration = 0.0;                           // gas, isotropic, relax (maximum); deform: derived
-  double volume_fraction = 0.0;                    // gas: insertion fraction; isotropic: target
-  double velocity = 0.0;                           // gas: rms speed of the random initial velocities
-  double kinetic_ratio = 0.0;                      // relax: stop when E_kin / E_elastic < this (0 = not used)
-  double unbalanced_force = 0.0;                   // relax: stop when <|F_p|> / <f_n> < this (0 = not used)
-  std::array<double, 3> direction{0.0, 0.0, 1.0};  // deform: compressive weight per axis (>= 0)
-  double volume_fraction_max = 0.0;                // deform: volume fraction at tau = 0.5 (or strain_amplitude)
-  double strain_amplitude = 0.0;                   // deform: engineering strain at tau = 0.5 on a weight-1 axis
-  double period = 0.0;                             // deform: T of the cosine cycle
-  double tau_begin = 0.0, tau_end = 0.0;           // deform
-  long output_every = 0;                           // steps between time-series rows (0 = output.every)
-  std::string solver = "lmvm";                     // minimize: lmvm, bncg or fire
-  double force_tolerance = 1e-10;                  // minimize: stop when max |F_i| / <f_n> < this
-  long max_iterations = 100000;                    // minimize: iterations over all outer solves
-  double energy_floor = 1e-20;                     // minimize: unjammed when E / N < this * kn r_mean^2
-  std::string petsc_options;                       // minimize: PETSc options of lmvm / bncg ("-key value ...");
-                                                   // solver settings only (refused otherwise when read)
-  bool solver_view = false;                        // minimize (lmvm / bncg): write the TAO solver's view to
-                                                   // minimize-<phase>-solver.txt in the output folder
-  double migrate_distance = 0.0;                   // minimize: a solve ends (particles migrate, a new one starts)
-                                                   // once a particle moved this far; 0 = half the neighbor cutoff
-  int line = 0;                                    // line of the [[phase]] header in the job file
+  std::string name;       // unique; used in output and messages
+  std::string kind;       // a registered kind's name (run/phase_kind.hpp)
+  long output_every = 0;  // steps between time-series rows (0 = output.every)
+  int line = 0;           // line of the [[phase]] header in the job file
+  std::map<std::string, schema::Value> values;
+
+  bool has(const std::string& key) const { return values.count(key) != 0; }  // given or defaulted
+  // The value of `key` (0, false, "" or empty when the kind's row has no default and it is absent).
+  double number(const std::string& key) const;
+  std::int64_t integer(const std::string& key) const;
+  bool flag(const std::string& key) const;
+  std::string text(const std::string& key) const;
+  std::array<double, 3> triple(const std::string& key) const;
+  std::vector<double> list(const std::string& key) const;
+  void set_number(const std::string& key, double x) { values[key].x = x; }  // (derived values)
 };
 
 struct Job {
@@ -73,7 +57,7 @@ struct Job {
 
   struct Contact {
     double kn = 0, kt = 0, gamma_n = 0, gamma_t = 0, mu = 0;
-    std::string kernel = "auto";  // "auto": the variant the scene needs; "general": every term
+    bool general_kernel = false;  // kernel = "general": every term; "auto": the variant the scene needs
   } contact;
 
   struct Damping {
@@ -85,7 +69,8 @@ struct Job {
     double dt = 0.0;                       // absolute time step, or
     double dt_over_tc = 0.0;               // dt as a fraction of the smallest pair's contact duration
                                            // (exactly one of dt and dt_over_tc is non-zero)
-    std::string integrator = "predictor";  // or "half-step" (dissipation from mid-step velocities)
+    enum class Scheme { Predictor, HalfStep };
+    Scheme integrator = Scheme::Predictor;  // "predictor" or "half-step" (dissipation from mid-step velocities)
   } time;
 
   struct Neighbors {
@@ -93,7 +78,8 @@ struct Job {
   } neighbors;
 
   struct Decomposition {
-    std::string kind = "grid";         // or "metis" (a graph partition of the cell grid)
+    enum class Kind { Grid, Metis };
+    Kind kind = Kind::Grid;            // "grid" or "metis" (a graph partition of the cell grid)
     std::array<int, 3> grid{0, 0, 0};  // grid: ranks per axis; all 0 = automatic
     bool rebalance = true;             // metis: repartition when the work is uneven
     double rebalance_threshold = 1.1;  // metis: ... when max/mean pair-list work exceeds this
@@ -135,8 +121,9 @@ struct Job {
 };
 
 // Reads, overrides and validates a job file. `overrides` are "key.path=value" strings whose value
-// is TOML syntax (numbers, strings, arrays, true/false; a bare word is taken as a string).
+// is TOML syntax (numbers, strings, arrays, true/false; a bare word is taken as a string); `kinds`
+// the phase kinds a [[phase]] may have (run/phase_kind.hpp: pardem::phase_kind_table()).
 // Throws JobError with every problem found, one per line.
-Job load_job(const std::string& path, const std::vector<std::string>& overrides = {});
+Job load_job(const std::string& path, const std::vector<std::string>& overrides, const PhaseKindTable& kinds);
 
 }  // namespace pardem::io

@@ -9,6 +9,7 @@
 #include "pardem/engine/engine.hpp"
 #include "pardem/io/checkpoint.hpp"
 #include "pardem/io/job.hpp"
+#include "pardem/run/box_driver.hpp"
 #include "pardem/run/plan.hpp"
 
 namespace pardem {
@@ -56,6 +57,9 @@ class Checkpointer {
   // now, and only stop steps after `step` count.
   void start(std::int64_t step);
   const io::CheckpointIO& last_write() const { return last_write_; }
+  // The box driver of the phase being run (its state goes into checkpoints in the middle of the
+  // phase), or null between phases.
+  void set_driver(const BoxDriver* driver) { driver_ = driver; }
 
  private:
   void periodic(const Engine& engine, size_t phase, std::int64_t phase_step, const char* why);
@@ -75,6 +79,7 @@ class Checkpointer {
   std::string last_checkpoint_;
   std::int64_t start_step_ = 0;
   std::int64_t stop_step_ = -1;  // the stop step that ended the run (-1: none, or a signal)
+  const BoxDriver* driver_ = nullptr;
 };
 
 // The --set overrides of a run, one per line: with the job text they say what was really run.

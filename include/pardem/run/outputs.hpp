@@ -13,6 +13,7 @@
 #include "pardem/engine/engine.hpp"
 #include "pardem/io/job.hpp"
 #include "pardem/io/timeseries.hpp"
+#include "pardem/run/box_driver.hpp"
 #include "pardem/run/plan.hpp"
 
 namespace pardem {
@@ -24,6 +25,7 @@ struct RowData {
   int phase;
   Vec3 L, L0, rate;
   const GlobalQuantities* g;
+  const AxisControl* control;  // the phase's box driver's (no axis under stress control outside servo phases)
 };
 
 std::vector<io::Column> timeseries_columns();
@@ -44,7 +46,7 @@ class Outputs {
   bool snapshot_due(std::int64_t kk) const;
 
   void row(const Engine& engine, size_t phase, double tau, const Vec3& rate, const Vec3& strain_reference,
-           const GlobalQuantities& g);
+           const GlobalQuantities& g, const AxisControl& control);
   void polar(const Engine& engine, size_t phase, double tau, const PolarDistribution& p);
   void snapshot(const Engine& engine, double tau);                 // collective
   void particles(const Engine& engine, const std::string& phase);  // collective; if output.particle_files

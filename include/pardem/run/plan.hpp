@@ -15,8 +15,12 @@
 
 namespace pardem {
 
+class PhaseKind;
+
 struct PhasePlan {
   io::PhaseSpec spec;
+  const PhaseKind* kind = nullptr;  // the registered kind of spec.kind
+  bool box_end_known = true;        // false: a stress-controlled phase ends where the stresses say
   double migrate_distance = 0;  // minimize: the phase's migrate_distance, or its default
   Vec3 box_begin, box_end, box_min;
   std::int64_t steps = 0;
@@ -50,6 +54,8 @@ struct RunProgress {
   int polar_index = 0;
   double last_polar_tau = NAN;  // tau of the last polar output (no duplicate at a phase boundary)
   double max_inertial = 0.0;
+  double tau = NAN;                 // tau after the last step done (or at the end of the last phase)
+  std::vector<double> driver_state;  // the box driver's state read from a checkpoint (a servo's)
   std::string run_id;  // written into checkpoints and the time series (run/output_folder.hpp)
 };
 
@@ -59,6 +65,11 @@ struct ParticleTotals {
   double r_min = 0, r_max = 0, r_mean = 0;
   double volume = 0;  // sum of particle volumes
 };
+
+// Steps of a phase of `duration` (the last may end after it).
+inline std::int64_t steps_for(double duration, double dt) {
+  return static_cast<std::int64_t>(std::ceil(duration / dt - 1e-9));
+}
 
 // Validates the job's physics (throws JobError naming the key) and derives dt, tc, the kernel.
 Derived derive_physics(const io::Job& job, const ParticleTotals& totals, bool force_general_kernel);
@@ -73,5 +84,10 @@ std::vector<PhasePlan> plan_phases(const io::Job& job, const Derived& d, const R
 // plan (JobError naming the key otherwise).
 std::unique_ptr<Decomposition> job_decomposition(const io::Job& job, const std::vector<PhasePlan>& plan,
                                                  const Vec3& box, double cutoff, const Comm& comm);
+
+// After a phase whose end box was not known (a stress servo's): the later phases, planned again
+// from the box they begin at, still fit the decomposition `dec` (throws Error otherwise).
+void check_plan_fits(const io::Job& job, const std::vector<PhasePlan>& plan, const Vec3& box, double cutoff,
+                     const Decomposition& dec);
 
 }  // namespace pardem

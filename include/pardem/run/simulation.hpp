@@ -12,6 +12,7 @@
 #include "pardem/io/checkpoint.hpp"
 #include "pardem/io/job.hpp"
 #include "pardem/parallel/comm.hpp"
+#include "pardem/run/box_driver.hpp"
 #include "pardem/run/checkpointer.hpp"
 #include "pardem/run/output_folder.hpp"
 #include "pardem/run/outputs.hpp"
@@ -77,7 +78,9 @@ class Simulation {
  private:
   void run_phase(size_t index, std::int64_t first_step);
   void run_minimize(size_t index);  // src/run/minimize_phase.cpp
-  bool measure_step(size_t index, double tau, bool row, bool deform);
+  bool measure_step(size_t index, double tau, bool row, BoxDriver& driver);
+  void replan_from(size_t index);
+  std::vector<double> polar_targets(bool has_tau, const BoxDriver& driver, std::int64_t first_step) const;
   void inject_fault();
   AnalysisContext analysis_context() const;
   void start_report() const;

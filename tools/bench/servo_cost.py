@@ -1,0 +1,130 @@
+#!/usr/bin/python3
+"""The stress servo's cost: the same packing (a checkpoint at the servo's pressure) run for the
+same number of steps (a) under triaxial stress control (kind = "triaxial": lateral stresses held
+by the servo, axial strain at a rate) and (b) under a prescribed strain path (kind = "deform",
+uniaxial, the same axial strain in the same time), interleaved a, b, a, b, ... on the same ranks.
+Prints and writes min / median / max of the step loop's wall time (pardem-mpi's own "done: N
+steps in X s wall") and the ratio of the medians, with the machine (lscpu model and flags).
+usage: tools/bench/servo_cost.py CHECKPOINT PRESSURE [--ranks 2] [--repeats 5] [--time 200]
+                                 [--binary build/bin/pardem-mpi] [--out tools/bench/results/servo-cost]
+  CHECKPOINT: e.g. checkpoint-compress.h5 of jobs/triaxial.toml (isotropic at PRESSURE)."""
+import argparse
+import json
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from bench_common import mpi_env
+
+ROOT = Path(__file__).resolve().parents[2]
+
+COMMON = """[job]
+name = "servo-cost-{case}"
+[particles]
+start_from = "{start}"
+density = 2000.0
+[contact]
+kn = 1.0e5
+kt = 2.0e4
+gamma_n = 100.0
+gamma_t = 20.0
+mu = 0.1
+[damping]
+translational = 100.0
+rotational = 20.0
+[time]
+dt_over_tc = 0.02
+[neighbors]
+skin = 0.2
+[output]
+every = 500
+progress_seconds = 0.0
+[checkpoint]
+at_phase_end = false
+"""
+SERVO = """[[phase]]
+name = "load"
+kind = "triaxial"
+pressure = {pressure}
+axial_strain = {strain}
+duration = {time}
+"""
+STRAIN = """[[phase]]
+name = "load"
+kind = "deform"
+direction = [0.0, 0.0, 1.0]
+strain_amplitude = {strain}
+period = {period}
+tau_end = 0.5
+"""
+
+
+def machine() -> str:
+    out = subprocess.run(["lscpu"], capture_output=True, text=True).stdout
+    model = re.search(r"Model name:\s*(.*)", out)
+    flags = re.search(r"Flags:\s*(.*)", out)
+    keep = [f for f in (flags.group(1).split() if flags else []) if f.startswith(("avx", "fma", "sse4"))]
+    return f"{model.group(1).strip() if model else '?'} ({' '.join(keep)}), {subprocess.run(['nproc'], capture_output=True, text=True).stdout.strip()} CPUs"
+
+
+def run_case(binary: str, job: Path, ranks: int, out: Path) -> tuple[float, int]:
+    cmd = ["mpirun", "-np", str(ranks), "--oversubscribe", binary, str(job), "--output", str(out), "--overwrite"]
+    r = subprocess.run(cmd, capture_output=True, text=True, env=mpi_env())
+    m = re.search(r"done: (\d+) steps in ([0-9.]+) s wall", r.stdout + r.stderr)
+    if r.returncode != 0 or not m:
+        sys.exit(f"servo_cost: {job.name} failed ({r.returncode}):\n{(r.stdout + r.stderr)[-2000:]}")
+    return float(m.group(2)), int(m.group(1))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("checkpoint")
+    ap.add_argument("pressure", type=float)
+    ap.add_argument("--ranks", type=int, default=2)
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--time", type=float, default=200.0, help="time of each run (the steps follow from dt)")
+    ap.add_argument("--strain", type=float, default=0.02)
+    ap.add_argument("--binary", default=str(ROOT / "build/bin/pardem-mpi"))
+    ap.add_argument("--out", default=str(ROOT / "tools/bench/results/servo-cost"))
+    a = ap.parse_args()
+    work = Path(tempfile.mkdtemp(prefix="servo-cost-"))
+    start = str(Path(a.checkpoint).resolve())
+    jobs = {"servo": COMMON.format(case="servo", start=start) +
+            SERVO.format(pressure=a.pressure, strain=a.strain, time=a.time),
+            "strain": COMMON.format(case="strain", start=start) +
+            STRAIN.format(strain=a.strain, period=2 * a.time)}
+    for case, text in jobs.items():
+        (work / f"{case}.toml").write_text(text)
+    seconds = {case: [] for case in jobs}
+    steps = {}
+    for k in range(a.repeats):
+        for case in jobs:
+            t, n = run_case(a.binary, work / f"{case}.toml", a.ranks, work / f"out-{case}")
+            seconds[case].append(t)
+            steps[case] = n
+            print(f"repeat {k + 1} {case}: {n} steps in {t:.3f} s", flush=True)
+    med = {c: statistics.median(v) for c, v in seconds.items()}
+    lines = [f"# The stress servo's cost (tools/bench/servo_cost.py)", "",
+             f"Machine: {machine()}; {a.ranks} ranks; start {Path(a.checkpoint).name} "
+             f"(isotropic at p = {a.pressure:g}); {a.repeats} interleaved repeats; each run {a.time:g} time units "
+             f"to axial strain {a.strain:g}.", "",
+             "| case | steps | min s | median s | max s | median us/step |", "|---|---|---|---|---|---|"]
+    for c in jobs:
+        v = sorted(seconds[c])
+        lines.append(f"| {c} | {steps[c]} | {v[0]:.3f} | {med[c]:.3f} | {v[-1]:.3f} | "
+                     f"{1e6 * med[c] / steps[c]:.1f} |")
+    ratio = (med["servo"] / steps["servo"]) / (med["strain"] / steps["strain"])
+    lines += ["", f"servo / strain-controlled, median time per step: **{ratio:.4f}** "
+              f"({100 * (ratio - 1):+.2f} %)", ""]
+    text = "\n".join(lines)
+    print(text)
+    Path(a.out + ".md").write_text(text)
+    Path(a.out + ".json").write_text(json.dumps({"machine": machine(), "ranks": a.ranks, "seconds": seconds,
+                                                 "steps": steps, "ratio": ratio}, indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    main()
