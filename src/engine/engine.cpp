@@ -97,8 +97,9 @@ void Engine::forces(bool record, double spring_dt, bool kick) {
   }
   ScopedTimer t(timers_, Section::Pair);
   compute_forces(store_, list_, box_, config_.law, config_.damping, spring_dt, kick, config_.kernel, force_work_,
-                 record ? &samples_ : nullptr, force_report_, watch_stress_ ? &probe_ : nullptr);
-  if (watch_stress_) reduce_probe();
+                 record ? &samples_ : nullptr, force_report_, probe_now_ ? &probe_ : nullptr);
+  if (probe_now_) reduce_probe();
+  probe_now_ = false;
   samples_current_ = record;
   pairs_evaluated_ += static_cast<std::int64_t>(list_.size());
   work_max_sum_ += work_max_now_;
@@ -160,19 +161,20 @@ StepVotes Engine::step(const Vec3& next_box, bool record, StepVotes votes) {
 
 void Engine::watch_stress(bool on) {
   watch_stress_ = on;
+  probe_now_ = probe_.stiffness = false;
   stress_diagonal_ = Vec3::Constant(NAN);
   stiffness_ = Mat3::Constant(NAN);
   const auto& law = config_.law;
   probe_.kn = law.kn;
   probe_.kt = law.mu > 0 ? law.kt : 0.0;
   // |f_a d_a| <= |f| |d| < 2 sqrt(1 + mu^2) kn r_max^2 for overlaps below r_max (max_overlap <= 1),
-  // and |k_ab| <= (kn + 2 kt) |d|^2 <= 4 (kn + 2 kt) r_max^2: each at 2^46 after scaling, ample
-  // for dashpots and far from the 2^62 / kBatch of a batch's sum.
+  // and |k_ab| <= (kn + 2 kt) |d|^2 <= 4 (kn + 2 kt) r_max^2: each at 2^42 after scaling, 32 times
+  // below the probe's limit 2^47 (forces/stress_probe.cpp), room for dashpots.
   const double r2 = config_.r_max * config_.r_max;
   const double force = 2.0 * std::sqrt(1.0 + law.mu * law.mu) * law.kn * r2;
   const double stiff = 4.0 * (law.kn + 2.0 * probe_.kt) * r2;
-  probe_.scale = std::ldexp(1.0, 46 - std::ilogb(force) - 1);
-  probe_.stiffness_scale = std::ldexp(1.0, 46 - std::ilogb(stiff) - 1);
+  probe_.scale = std::ldexp(1.0, 42 - std::ilogb(force) - 1);
+  probe_.stiffness_scale = std::ldexp(1.0, 42 - std::ilogb(stiff) - 1);
 }
 
 // The probe's integers summed over ranks: each 128-bit sum as a high part (bits 32 and up) and a

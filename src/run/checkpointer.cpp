@@ -42,10 +42,10 @@ std::string overrides_text(const io::Job& job) {
 
 void restore_progress(const io::Job& job, const std::string& path, const io::RunState& st, bool restart,
                       RunProgress& progress, std::int64_t& step, double& time) {
-  progress.strain_reference = st.strain_reference;
-  progress.has_reference = st.has_strain_reference;
+  progress.test.reference = st.strain_reference;
+  progress.test.started = st.has_strain_reference;
   progress.rng = st.rng;
-  progress.from_checkpoint = true;
+  progress.resume.from_checkpoint = true;
   if (!restart) return;
   progress.run_id = st.run_id;
   if (st.phase < static_cast<std::int64_t>(job.phases.size()) &&
@@ -57,19 +57,19 @@ void restore_progress(const io::Job& job, const std::string& path, const io::Run
                path.c_str(), static_cast<long long>(st.phase), st.phase_name.c_str(), static_cast<long long>(st.phase),
                job.file.c_str(), job.phases[static_cast<size_t>(st.phase)].name.c_str()));
   }
-  progress.resuming = true;
+  progress.resume.resuming = true;
   step = st.step;
   time = st.time;
-  progress.resume_phase = static_cast<size_t>(st.phase);
-  progress.resume_step = st.phase_step;
-  progress.phase_box = st.phase_box;
+  progress.resume.phase = static_cast<size_t>(st.phase);
+  progress.resume.step = st.phase_step;
+  progress.at.box = st.phase_box;
   progress.steps_done = st.steps_done;
-  progress.polar_index = static_cast<int>(st.polar_index);
-  progress.last_polar_tau = st.last_polar_tau;
-  progress.max_inertial = st.max_inertial;
-  progress.checkpoint_dt = st.dt;
-  progress.tau = st.tau;
-  progress.driver_state = st.driver_state;
+  progress.polar.index = static_cast<int>(st.polar_index);
+  progress.polar.last_tau = st.last_polar_tau;
+  progress.test.max_inertial = st.max_inertial;
+  progress.resume.dt = st.dt;
+  progress.at.tau = st.tau;
+  progress.at.driver_state = st.driver_state;
 }
 
 Checkpointer::Checkpointer(const Comm& comm, const io::Job& job, std::string dir, bool enabled, bool quiet,
@@ -91,18 +91,18 @@ io::CheckpointIO Checkpointer::write(const Engine& engine, const std::string& pa
   st.phase = static_cast<std::int64_t>(phase);
   st.phase_step = phase_step;
   st.phase_name = phase < job_.phases.size() ? job_.phases[phase].name : "";
-  st.tau = progress_.tau;  // after this step, or at the end of the phase that just ended
+  st.tau = progress_.at.tau;  // after this step, or at the end of the phase that just ended
   if (driver_ && phase_step > 0) st.driver_state = driver_->state(engine);
   st.box = engine.box().lengths();
   st.box_ref = engine.box_ref().lengths();
-  st.phase_box = phase_step > 0 ? progress_.phase_box : engine.box().lengths();  // a new phase would begin here
-  st.strain_reference = progress_.strain_reference;
-  st.has_strain_reference = progress_.has_reference;
+  st.phase_box = phase_step > 0 ? progress_.at.box : engine.box().lengths();  // a new phase would begin here
+  st.strain_reference = progress_.test.reference;
+  st.has_strain_reference = progress_.test.started;
   st.rng = progress_.rng;
   st.steps_done = progress_.steps_done;
-  st.polar_index = progress_.polar_index;
-  st.last_polar_tau = progress_.last_polar_tau;
-  st.max_inertial = progress_.max_inertial;
+  st.polar_index = progress_.polar.index;
+  st.last_polar_tau = progress_.polar.last_tau;
+  st.max_inertial = progress_.test.max_inertial;
   st.dt = engine.config().dt;
   st.job_text = job_.text;
   st.job_overrides = overrides_text(job_);
@@ -188,7 +188,7 @@ std::string Checkpointer::emergency(const Engine& engine) {
   if (!enabled_) return "";
   const std::string path = checkpoint_path(dir_, CheckpointKind::Emergency);
   try {
-    write(engine, path, progress_.phase, progress_.phase_step);
+    write(engine, path, progress_.at.phase, progress_.at.step);
     return "; the state is in " + path;
   } catch (const std::exception& e) {
     return std::string("; no emergency checkpoint: ") + e.what();

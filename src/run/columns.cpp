@@ -81,7 +81,7 @@ const std::vector<std::pair<io::Column, Emit>>& row_spec() {
        }},
       {C{"stress_target", 3, false, "the servo's target sigma_aa on its axes (NaN elsewhere)"},
        [](auto& r, auto& o) { put(o, r.control->target); }},
-      {C{"stress_servo", 3, false, "the contact stress sigma_aa the servo read for this step (NaN outside servo phases)"},
+      {C{"stress_servo", 3, false, "the contact stress sigma_aa of the servo's last reading (NaN outside servo phases)"},
        [](auto& r, auto& o) { put(o, r.control->measured); }},
       {C{"q", 1, false, "sigma_zz - (sigma_xx + sigma_yy) / 2"},
        [](auto& r, auto& o) { o.push_back(r.g->stress(2, 2) - 0.5 * (r.g->stress(0, 0) + r.g->stress(1, 1))); }},

@@ -205,11 +205,11 @@ InitialState initial_state(const Comm& comm, const io::Job& job, const std::stri
   } else {
     init.rows = file_rows(comm, job, source, L);
   }
-  if (!progress.from_checkpoint) {
+  if (!progress.resume.from_checkpoint) {
     init.box_ref = L;
-    progress.strain_reference = L;  // (a checkpoint brings its own, used or not yet)
+    progress.test.reference = L;  // (a checkpoint brings its own, used or not yet)
   }
-  if (!progress.resuming) progress.phase_box = L;
+  if (!progress.resume.resuming) progress.at.box = L;
   return init;
 }
 

@@ -113,9 +113,9 @@ void write_outputs(const std::string& dir, const std::string& phase, const io::P
 void Simulation::run_minimize(size_t index) {
   const PhasePlan& p = plan_[index];
   const io::PhaseSpec& ps = p.spec;
-  progress_.phase_box = engine_->box().lengths();
-  progress_.phase = index;
-  progress_.phase_step = 0;
+  progress_.at.box = engine_->box().lengths();
+  progress_.at.phase = index;
+  progress_.at.step = 0;
   engine_->set_box(p.box_end);  // affine: the fractional positions stay
   stop_motion(*engine_);
   const double margin = 2.0 * p.migrate_distance;  // (checked against the decomposition at start-up)
@@ -143,11 +143,11 @@ void Simulation::run_minimize(size_t index) {
   {
     ScopedTimer timer(engine_->timers(), Section::Analysis);
     const GlobalQuantities g = measure();
-    outputs_->row(*engine_, index, NAN, Vec3::Zero(), progress_.strain_reference, g, AxisControl{});
+    outputs_->row(*engine_, index, NAN, Vec3::Zero(), progress_.test.reference, g, AxisControl{});
     if (opt_.write_files && comm_.root()) write_outputs(output_dir(), ps.name, ps, t, history, g.volume_fraction);
   }
   engine_->free_samples();
-  progress_.tau = NAN;  // (no element test continues through a minimisation)
+  progress_.at.tau = NAN;  // (no element test continues through a minimisation)
   progress(index, 1, 1, NAN, true);
   outputs_->particles(*engine_, ps.name);
   // Signals were not voted during the solve: vote now.

@@ -14,13 +14,13 @@
 
 namespace pardem {
 
-Outputs::Outputs(const Comm& comm, const io::Job& job, std::string dir, bool enabled, RunProgress& progress,
+Outputs::Outputs(const Comm& comm, const io::Job& job, std::string dir, bool enabled, PolarCounters& polar,
                  Timers& timers)
-    : comm_(comm), job_(job), dir_(std::move(dir)), enabled_(enabled), progress_(progress), timers_(timers) {}
+    : comm_(comm), job_(job), dir_(std::move(dir)), enabled_(enabled), polar_(polar), timers_(timers) {}
 
 Outputs::~Outputs() = default;
 
-void Outputs::open(bool resuming, std::int64_t step, double dt, double tc_min) {
+void Outputs::open(bool resuming, std::int64_t step, double dt, double tc_min, const std::string& run_id) {
   if (enabled_ && comm_.root()) {
     std::error_code ec;
     std::filesystem::create_directories(dir_, ec);
@@ -35,15 +35,15 @@ void Outputs::open(bool resuming, std::int64_t step, double dt, double tc_min) {
       series_->write_attribute("job_text", job_.text);
       series_->write_attribute("job_overrides", overrides_text(job_));
       series_->write_attribute("job_file", job_.file);
-      series_->write_attribute("run_id", progress_.run_id);
+      series_->write_attribute("run_id", run_id);
       series_->write_attribute("version", PARDEM_VERSION);
       series_->write_attribute("dt", dt);
       series_->write_attribute("tc_min", tc_min);
       series_->write_attribute("ranks", double(comm_.size()));
     }
-    progress_.polar_index = series_->polar_groups();
+    polar_.index = series_->polar_groups();
   }
-  MPI_Bcast(&progress_.polar_index, 1, MPI_INT, 0, comm_.raw());
+  MPI_Bcast(&polar_.index, 1, MPI_INT, 0, comm_.raw());
   // A restart at a phase start whose polar distribution the interrupted run had already written
   // (after the checkpoint, at the same step) does not write it twice.
   double polar_here[2] = {-1, 0};
@@ -52,7 +52,7 @@ void Outputs::open(bool resuming, std::int64_t step, double dt, double tc_min) {
     polar_here[1] = series_->last_polar_tau();
   }
   MPI_Bcast(polar_here, 2, MPI_DOUBLE, 0, comm_.raw());
-  if (polar_here[0] == static_cast<double>(step)) progress_.last_polar_tau = polar_here[1];
+  if (polar_here[0] == static_cast<double>(step)) polar_.last_tau = polar_here[1];
 }
 
 bool Outputs::row_due(const io::PhaseSpec& ps, std::int64_t kk, std::int64_t steps) const {
@@ -93,11 +93,11 @@ void Outputs::row(const Engine& engine, size_t phase, double tau, const Vec3& ra
 }
 
 void Outputs::polar(const Engine& engine, size_t phase, double tau, const PolarDistribution& p) {
-  progress_.last_polar_tau = tau;  // on every rank: it decides whether the next (collective) measurement runs
+  polar_.last_tau = tau;  // on every rank: it decides whether the next (collective) measurement runs
   check_space();
   // Counted on every rank: the checkpoint writes it as a collective attribute, which must have
   // the same value everywhere (it was counted on rank 0 only).
-  const int index = progress_.polar_index++;
+  const int index = polar_.index++;
   if (!series_) return;
   ScopedTimer t(timers_, Section::IO);
   auto vec = [](const auto& a) { return std::vector<double>(a.begin(), a.end()); };

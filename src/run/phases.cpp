@@ -13,24 +13,24 @@
 namespace pardem {
 
 void Simulation::run() {
-  outputs_->open(progress_.resuming, engine_->step_count(), derived_.dt, derived_.tc_min);
+  outputs_->open(progress_.resume.resuming, engine_->step_count(), derived_.dt, derived_.tc_min, progress_.run_id);
   checkpointer_->install_signals();
   total_steps_planned_ = 0;
-  for (size_t k = progress_.resume_phase; k < plan_.size(); ++k) total_steps_planned_ += plan_[k].steps;
-  total_steps_planned_ += progress_.steps_done - (progress_.resuming ? progress_.resume_step : 0);
+  for (size_t k = progress_.resume.phase; k < plan_.size(); ++k) total_steps_planned_ += plan_[k].steps;
+  total_steps_planned_ += progress_.steps_done - (progress_.resume.resuming ? progress_.resume.step : 0);
   if (!opt_.quiet) start_report();
   wall_start_ = wall_last_progress_ = wall_seconds();
   checkpointer_->start(engine_->step_count());
   progress_step_ = engine_->step_count();
   steps_at_start_ = progress_.steps_done;
-  if (!progress_.resuming) {  // a restart continues a time series that already has this row
+  if (!progress_.resume.resuming) {  // a restart continues a time series that already has this row
     ScopedTimer t(engine_->timers(), Section::Analysis);
-    if (progress_.from_checkpoint) engine_->record_without_advancing();
+    if (progress_.resume.from_checkpoint) engine_->record_without_advancing();
     const GlobalQuantities g = measure();
-    outputs_->row(*engine_, 0, NAN, Vec3::Zero(), progress_.strain_reference, g, AxisControl{});
+    outputs_->row(*engine_, 0, NAN, Vec3::Zero(), progress_.test.reference, g, AxisControl{});
   }
-  for (size_t k = progress_.resume_phase; k < plan_.size(); ++k)
-    run_phase(k, k == progress_.resume_phase ? progress_.resume_step : 0);
+  for (size_t k = progress_.resume.phase; k < plan_.size(); ++k)
+    run_phase(k, k == progress_.resume.phase ? progress_.resume.step : 0);
   final_report();
 }
 
@@ -38,8 +38,8 @@ void Simulation::run() {
 bool Simulation::measure_step(size_t index, double tau, bool row, BoxDriver& driver) {
   if (!row) return false;
   const GlobalQuantities g = measure();
-  outputs_->row(*engine_, index, tau, progress_.strain_rate, progress_.strain_reference, g, driver.control());
-  if (plan_[index].kind->has_tau()) progress_.max_inertial = std::max(progress_.max_inertial, g.inertial_number);
+  outputs_->row(*engine_, index, tau, progress_.at.strain_rate, progress_.test.reference, g, driver.control());
+  if (plan_[index].kind->has_tau()) progress_.test.max_inertial = std::max(progress_.test.max_inertial, g.inertial_number);
   std::string why;
   const bool met = driver.done(g, *engine_, why);
   if (met && !opt_.quiet) log_info(format("phase %s: %s", plan_[index].spec.name.c_str(), why.c_str()));
@@ -54,9 +54,9 @@ void Simulation::replan_from(size_t index) {
   for (size_t k = 0; k < index; ++k) unknown = unknown || !plan_[k].box_end_known;
   if (!unknown) return;
   RunProgress from = progress_;
-  from.resume_phase = index;
-  from.resuming = false;
-  from.resume_step = 0;
+  from.resume.phase = index;
+  from.resume.resuming = false;
+  from.resume.step = 0;
   std::vector<PhasePlan> next =
       plan_phases(job_, derived_, from, totals_.volume, engine_->box().lengths());
   for (size_t k = index; k < plan_.size(); ++k) plan_[k] = next[k];
@@ -87,16 +87,16 @@ void Simulation::run_phase(size_t index, std::int64_t first_step) {
   const PhasePlan& p = plan_[index];
   const io::PhaseSpec& ps = p.spec;
   const PhaseKind& kind = *p.kind;
-  if (first_step == 0) progress_.phase_box = engine_->box().lengths();
+  if (first_step == 0) progress_.at.box = engine_->box().lengths();
   if (kind.starts_test(ps) && first_step == 0) {  // the element test starts here
-    progress_.strain_reference = progress_.phase_box;
-    progress_.has_reference = true;
+    progress_.test.reference = progress_.at.box;
+    progress_.test.started = true;
   }
-  const DriverStart start{progress_.phase_box, progress_.strain_reference, derived_.dt, derived_, job_};
+  const DriverStart start{progress_.at.box, progress_.test.reference, derived_.dt, derived_, job_};
   const std::unique_ptr<BoxDriver> driver = kind.driver(p, start);
   if (first_step > 0) {
-    driver->restore(progress_.driver_state);
-    progress_.tau = driver->tau(first_step);
+    driver->restore(progress_.at.driver_state);
+    progress_.at.tau = driver->tau(first_step);
   }
   driver->begin(*engine_);
   checkpointer_->set_driver(driver.get());
@@ -104,7 +104,7 @@ void Simulation::run_phase(size_t index, std::int64_t first_step) {
   const double tau_begin = driver->tau(0);
   size_t next_polar = 0;
   if (next_polar < polar.size() && polar[next_polar] == tau_begin) {  // the state right now,
-    if (progress_.last_polar_tau != tau_begin) {  // unless the previous phase ended there and wrote it
+    if (progress_.polar.last_tau != tau_begin) {  // unless the previous phase ended there and wrote it
       ScopedTimer t(engine_->timers(), Section::Analysis);
       // (freed after the last output step, or none yet after a restart)
       if (!engine_->samples_current()) engine_->record_without_advancing();
@@ -117,16 +117,16 @@ void Simulation::run_phase(size_t index, std::int64_t first_step) {
   for (; k < p.steps; ++k) {
     const std::int64_t kk = k + 1;
     const BoxTarget target = driver->at(kk, *engine_);
-    progress_.strain_rate = target.strain_rate;
+    progress_.at.strain_rate = target.strain_rate;
     const double tau = target.tau;
     const bool row = outputs_->row_due(ps, kk, p.steps);
     const bool polar_due = next_polar < polar.size() && tau >= polar[next_polar];
     const bool snapshot = outputs_->snapshot_due(kk);
-    progress_.phase = index;
-    progress_.phase_step = k;  // (if this step blows up, the emergency checkpoint is of its start)
+    progress_.at.phase = index;
+    progress_.at.step = k;  // (if this step blows up, the emergency checkpoint is of its start)
     step(target.lengths, row || polar_due || snapshot);
     ++progress_.steps_done;
-    progress_.tau = tau;
+    progress_.at.tau = tau;
     if (row || polar_due) {
       ScopedTimer timer(engine_->timers(), Section::Analysis);
       criteria_met = measure_step(index, tau, row, *driver);
@@ -145,11 +145,11 @@ void Simulation::run_phase(size_t index, std::int64_t first_step) {
   const bool finished = criteria_met || k >= p.steps;
   if (const std::string note = driver->unfinished(); !criteria_met && finished && !note.empty() && !opt_.quiet)
     log_info(format("phase %s: %s", ps.name.c_str(), note.c_str()));
-  progress_.strain_rate = Vec3::Zero();
+  progress_.at.strain_rate = Vec3::Zero();
   if (!finished) checkpointer_->throw_interrupted(*engine_);  // a signal arrived: the checkpoint is written
   driver->end(*engine_);
   checkpointer_->set_driver(nullptr);
-  progress_.tau = driver->end_tau();
+  progress_.at.tau = driver->end_tau();
   // Steps a relax phase did not need no longer count towards the ETA.
   total_steps_planned_ -= p.steps - std::min<std::int64_t>(k + 1, p.steps);
   progress(index, std::min<std::int64_t>(k + 1, p.steps), p.steps, NAN, true);

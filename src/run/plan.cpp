@@ -189,9 +189,9 @@ EngineConfig engine_config(const io::Job& job, const Derived& d) {
 // are done and get no steps.
 std::vector<PhasePlan> plan_phases(const io::Job& job, const Derived& derived, const RunProgress& progress,
                                    double particle_volume, const Vec3& current) {
-  Vec3 L = progress.phase_box;
-  PlanContext c{job, derived, particle_volume, false, progress.strain_reference, progress.has_reference};
-  const size_t resume_phase = progress.resume_phase;
+  Vec3 L = progress.at.box;
+  PlanContext c{job, derived, particle_volume, false, progress.test.reference, progress.test.started};
+  const size_t resume_phase = progress.resume.phase;
   std::vector<PhasePlan> plan;
   for (size_t k = 0; k < job.phases.size(); ++k) {
     PhasePlan p;
@@ -204,7 +204,7 @@ std::vector<PhasePlan> plan_phases(const io::Job& job, const Derived& derived, c
     }
     p.box_begin = L;
     p.box_min = Vec3::Constant(INFINITY);
-    c.resumed_inside = k == resume_phase && progress.resuming && progress.resume_step > 0;
+    c.resumed_inside = k == resume_phase && progress.resume.resuming && progress.resume.step > 0;
     p.kind->plan(c, p);
     p.box_min = p.box_min.cwiseMin(p.box_begin).cwiseMin(p.box_end);
     L = p.box_end;

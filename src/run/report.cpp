@@ -83,15 +83,15 @@ std::vector<std::string> Simulation::describe() const {
 
 void Simulation::start_report() const {
   for (const auto& line : describe()) log_info(line);
-  if (progress_.from_checkpoint)
+  if (progress_.resume.from_checkpoint)
     log_info(format(
-        "%s %s: %lld particles, %s, read in %.3f s", progress_.resuming ? "restart from" : "start from",
-        progress_.resuming ? opt_.restart.c_str() : job_.particles.start_from.c_str(),
+        "%s %s: %lld particles, %s, read in %.3f s", progress_.resume.resuming ? "restart from" : "start from",
+        progress_.resume.resuming ? opt_.restart.c_str() : job_.particles.start_from.c_str(),
         static_cast<long long>(totals_.count),
-        progress_.resuming
-            ? format("phase %zu '%s' step %lld", progress_.resume_phase,
-                     progress_.resume_phase < plan_.size() ? plan_[progress_.resume_phase].spec.name.c_str() : "(done)",
-                     static_cast<long long>(progress_.resume_step))
+        progress_.resume.resuming
+            ? format("phase %zu '%s' step %lld", progress_.resume.phase,
+                     progress_.resume.phase < plan_.size() ? plan_[progress_.resume.phase].spec.name.c_str() : "(done)",
+                     static_cast<long long>(progress_.resume.step))
                   .c_str()
             : "the job's first phase",
         last_read_.seconds));
@@ -155,7 +155,7 @@ void Simulation::final_report() {
              "%lld rebuilds, %lld ghosts, max inertial number in deform phases %.3g",
              static_cast<long long>(steps), wall, steps * double(totals_.count) / wall,
              steps * double(totals_.count) / wall / comm_.size(), static_cast<long long>(engine_->rebuilds()),
-             static_cast<long long>(ghosts), progress_.max_inertial));
+             static_cast<long long>(ghosts), progress_.test.max_inertial));
   log_info(
       format("pair list: %.3g entries per particle per step, %.1f %% of them touching "
              "(skin %.4g)",

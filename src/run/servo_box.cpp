@@ -18,6 +18,7 @@ const std::vector<io::PhaseKey>& servo_keys() {
       {"max_strain_rate", Type::Float, kPositive, Need::Optional},
       {"strain_limit", Type::Float, R('(', 0, 1, ')'), Need::Optional, "0.3"},
       {"ramp", Type::Float, kNonNegative, Need::Optional, "0.0"},
+      {"stress_every", Type::Int, R('[', 1, kInf, ')'), Need::Optional, "10"},
   };
   return keys;
 }
@@ -35,6 +36,7 @@ ServoSettings servo_settings(const io::PhaseSpec& p, const io::Job& job, double 
   s.phase = p.name;
   s.gain = p.number("gain");
   s.strain_limit = p.number("strain_limit");
+  s.every = p.integer("stress_every");
   // I = rate d sqrt(rho / p): the rate that keeps I at 1e-3 at the target stress.
   s.max_rate = p.has("max_strain_rate") ? p.number("max_strain_rate")
                                         : 1e-3 * std::sqrt(target_scale / job.particles.density) / (2.0 * r_mean);
@@ -42,13 +44,19 @@ ServoSettings servo_settings(const io::PhaseSpec& p, const io::Job& job, double 
 }
 
 std::string describe_servo(const io::PhaseSpec& p) {
-  return format("; servo gain %.3g (bound 1), strain rate <= %s, |strain| <= %.3g", p.number("gain"),
+  return format("; servo gain %.3g (bound 1) every %lld steps, strain rate <= %s, |strain| <= %.3g", p.number("gain"),
+                static_cast<long long>(p.integer("stress_every")),
                 p.has("max_strain_rate") ? format("%.4g", p.number("max_strain_rate")).c_str() : "I = 1e-3",
                 p.number("strain_limit"));
 }
 
 ServoBox::ServoBox(ServoSettings s, const Vec3& phase_box, double dt)
-    : s_(std::move(s)), phase_box_(phase_box), dt_(dt), K_(s_.loops.size(), 0.0), start_(s_.loops.size(), 0.0) {}
+    : s_(std::move(s)),
+      phase_box_(phase_box),
+      dt_(dt),
+      K_(s_.loops.size(), 0.0),
+      start_(s_.loops.size(), 0.0),
+      d_(s_.loops.size(), 0.0) {}
 
 double ServoBox::target(size_t l, std::int64_t kk) const {
   const ServoLoop& loop = s_.loops[l];
@@ -75,7 +83,7 @@ void ServoBox::begin(Engine& engine) {
   engine.watch_stress(true);
   first_ = true;
   if (restored_) return;
-  engine.request_stiffness();
+  engine.request_probe(true);
   engine.record_without_advancing();  // the stress and the stiffness of the state as it is
   sigma_ = engine.contact_stress_diagonal();
   K_ = stiffness_of(engine.contact_stiffness());
@@ -85,42 +93,52 @@ void ServoBox::begin(Engine& engine) {
   }
 }
 
-BoxTarget ServoBox::at(std::int64_t kk, Engine& engine) {
-  if (!first_) sigma_ = engine.contact_stress_diagonal();  // of the step before kk
-  if (!first_ && stiffness_due_) K_ = stiffness_of(engine.contact_stiffness());
-  first_ = false;
-  kk_ = kk;
-  stiffness_due_ = kk % kStiffnessEvery == 0;
-  if (stiffness_due_) engine.request_stiffness();  // (measured by step kk, used from kk + 1)
-  const Vec3 L = engine.box().lengths();
-  BoxTarget t{L, Vec3::Zero(), NAN};
+// A window of `every` steps starts at kk = 1, every + 1, ...: there the servo reads the stress
+// (of the step before, probed) and sets the window's increments.
+void ServoBox::plan_window(std::int64_t kk) {
   const double limit = s_.max_rate * dt_;
+  const double steps = static_cast<double>(s_.every);
   for (size_t l = 0; l < s_.loops.size(); ++l) {
-    const ServoLoop& loop = s_.loops[l];
     double S = 0;
-    for (int a = 0; a < 3; ++a) S += loop.weight[a] * sigma_[a];
-    const double e = target(l, kk) - S;
+    for (int a = 0; a < 3; ++a) S += s_.loops[l].weight[a] * sigma_[a];
+    const double e = target(l, kk + s_.every - 1) - S;
     // No contacts yet (K = 0): the largest increment towards the target.
-    double d = K_[l] > 0 ? s_.gain * e / K_[l] : (e > 0 ? limit : (e < 0 ? -limit : 0.0));
+    double d = K_[l] > 0 ? s_.gain * e / (K_[l] * steps) : (e > 0 ? limit : (e < 0 ? -limit : 0.0));
     if (!std::isfinite(d))
       throw Error(format("phase %s: the stress servo read a stress that is not finite (sigma = %g %g %g) at step %lld",
                          s_.phase.c_str(), sigma_[0], sigma_[1], sigma_[2], static_cast<long long>(kk)),
                   kExitNumerical);
-    d = std::clamp(d, -limit, limit);
-    for (int a = 0; a < 3; ++a)
-      if (loop.moves[a]) {
-        t.lengths[a] = L[a] * (1.0 - d);
-        t.strain_rate[a] = d / dt_;
-        const double strain = 1.0 - t.lengths[a] / phase_box_[a];
-        if (std::fabs(strain) > s_.strain_limit)
-          throw Error(format("phase %s: the stress servo moved the box %.4g along %c (strain %.4g since the phase "
-                             "began, beyond strain_limit = %.4g) at step %lld without reaching its target: "
-                             "sigma_%c%c = %.6g, target %.6g (a target this packing cannot reach at this volume, "
-                             "or a gain too high for it); the last checkpoint is kept",
-                             s_.phase.c_str(), t.lengths[a], "xyz"[a], strain, s_.strain_limit,
-                             static_cast<long long>(kk), "xyz"[a], "xyz"[a], sigma_[a], target(l, kk)),
-                      kExitNumerical);
-      }
+    d_[l] = std::clamp(d, -limit, limit);
+  }
+}
+
+BoxTarget ServoBox::at(std::int64_t kk, Engine& engine) {
+  if (!first_ && reading_due_) sigma_ = engine.contact_stress_diagonal();  // of the step before kk
+  if (!first_ && stiffness_due_) K_ = stiffness_of(engine.contact_stiffness());  // (restored: the checkpoint's)
+  const bool window = (kk - 1) % s_.every == 0;
+  if (window) plan_window(kk);  // (a restart inside a window continues its increments: state)
+  first_ = false;
+  kk_ = kk;
+  reading_due_ = kk % s_.every == 0;
+  stiffness_due_ = reading_due_ && (kk / s_.every) % kStiffnessReadings == 0;
+  if (reading_due_) engine.request_probe(stiffness_due_);  // (read at kk + 1, the next window's start)
+  const Vec3 L = engine.box().lengths();
+  BoxTarget t{L, Vec3::Zero(), NAN};
+  for (size_t l = 0; l < s_.loops.size(); ++l) {
+    for (int a = 0; a < 3; ++a) {
+      if (!s_.loops[l].moves[a]) continue;
+      t.lengths[a] = L[a] * (1.0 - d_[l]);
+      t.strain_rate[a] = d_[l] / dt_;
+      const double strain = 1.0 - t.lengths[a] / phase_box_[a];
+      if (std::fabs(strain) > s_.strain_limit)
+        throw Error(format("phase %s: the stress servo moved the box %.4g along %c (strain %.4g since the phase "
+                           "began, beyond strain_limit = %.4g) at step %lld without reaching its target: "
+                           "sigma_%c%c = %.6g, target %.6g (a target this packing cannot reach at this volume, "
+                           "or a gain too high for it); the last checkpoint is kept",
+                           s_.phase.c_str(), t.lengths[a], "xyz"[a], strain, s_.strain_limit,
+                           static_cast<long long>(kk), "xyz"[a], "xyz"[a], sigma_[a], target(l, kk)),
+                    kExitNumerical);
+    }
   }
   for (int a = 0; a < 3; ++a) {
     const StrainAxis& x = s_.strain[a];
@@ -134,7 +152,7 @@ BoxTarget ServoBox::at(std::int64_t kk, Engine& engine) {
 
 bool ServoBox::done(const GlobalQuantities& g, const Engine& engine, std::string& why) {
   if (!(s_.tolerance > 0) && !(s_.kinetic_ratio > 0)) return false;
-  const Vec3 sigma = engine.contact_stress_diagonal();  // of this step
+  const Vec3 sigma = sigma_;  // the last reading (at most `every` steps old)
   double worst = 0;
   for (size_t l = 0; l < s_.loops.size(); ++l) {
     const ServoLoop& loop = s_.loops[l];
@@ -168,24 +186,27 @@ AxisControl ServoBox::control() const {
   return c;
 }
 
+// The reading the next at() would make (if the last step probed), the stiffness, the ramps'
+// starts and the window's increments.
 std::vector<double> ServoBox::state(const Engine& engine) const {
-  const Vec3 sigma = engine.contact_stress_diagonal();  // what the next at() would read ...
+  const Vec3 sigma = reading_due_ ? engine.contact_stress_diagonal() : sigma_;
+  const std::vector<double> K = stiffness_due_ ? stiffness_of(engine.contact_stiffness()) : K_;
   std::vector<double> s{sigma[0], sigma[1], sigma[2]};
-  const std::vector<double> K = stiffness_due_ ? stiffness_of(engine.contact_stiffness()) : K_;  // ... and use
-  s.insert(s.end(), K.begin(), K.end());
-  s.insert(s.end(), start_.begin(), start_.end());
+  for (const auto* part : {&K, &start_, &d_}) s.insert(s.end(), part->begin(), part->end());
   return s;
 }
 
 void ServoBox::restore(const std::vector<double>& s) {
   const size_t n = K_.size();
-  if (s.size() != 3 + 2 * n)
+  if (s.size() != 3 + 3 * n)
     throw Error(format("phase %s: the checkpoint's servo state has %zu numbers, this phase's servo needs %zu",
-                       s_.phase.c_str(), s.size(), 3 + 2 * n),
+                       s_.phase.c_str(), s.size(), 3 + 3 * n),
                 kExitCheckpoint);
   sigma_ = Vec3(s[0], s[1], s[2]);
-  std::copy(s.begin() + 3, s.begin() + 3 + static_cast<long>(n), K_.begin());
-  std::copy(s.begin() + 3 + static_cast<long>(n), s.end(), start_.begin());
+  auto at = [&](size_t k) { return s.begin() + static_cast<long>(3 + k * n); };
+  std::copy(at(0), at(1), K_.begin());
+  std::copy(at(1), at(2), start_.begin());
+  std::copy(at(2), at(3), d_.begin());
   restored_ = true;
 }
 

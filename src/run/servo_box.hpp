@@ -2,12 +2,13 @@
 // The stress servo of the periodic cell (docs/physics.md, "Stress control"): per axis either a
 // prescribed strain path or a stress loop. A loop holds a weighted sum of the diagonal contact
 // stresses, S = sum_a w_a sigma_aa, at a target by one strain increment common to its axes:
-//   d_eps = gain * (S* - S) / K,   |d_eps| <= max_rate * dt,   L_a <- L_a (1 - d_eps)
-// with sigma read from the exact contact sums of the step before (Engine::watch_stress) and K
-// the loop's column sum of the affine stiffness (Gershgorin: M K^-1 has its eigenvalues in (0, 1],
-// so a gain <= 1 neither oscillates nor overshoots on the affine response). K is measured by the
-// same exact sums at the phase start and every kStiffnessEvery steps (a schedule of steps, not of
-// outputs: the path does not depend on output.every). Private to run/.
+//   D = gain * (S* - S) / K over the next `every` steps, d_eps = D / every per step,
+//   |d_eps| <= max_rate * dt,   L_a <- L_a (1 - d_eps)
+// with S read every `every` steps from the exact contact sums of the step before (Engine::
+// request_probe), and K the loop's column sum of the affine stiffness measured with it
+// (Gershgorin: M K^-1 has its eigenvalues in (0, 1], so a gain <= 1 neither oscillates nor
+// overshoots on the affine response). The schedule counts the phase's steps, not its outputs:
+// the path does not depend on output.every. Private to run/.
 #include <array>
 #include <string>
 #include <vector>
@@ -38,6 +39,7 @@ struct ServoSettings {
   std::array<StrainAxis, 3> strain;  // the axes no loop moves
   Vec3 reference = Vec3::Ones();     // of the strain axes
   double gain = 0.5;
+  std::int64_t every = 10;  // steps between stress readings (a probe costs ~20 % of a step)
   double max_rate = 0;      // strain per unit time
   double strain_limit = 0;  // |1 - L/L_phase_start| beyond this on a loop's axis: stop, exit 3
   double tolerance = 0;     // done(): every loop within tolerance * |S*| of its final target ...
@@ -55,7 +57,9 @@ std::string describe_servo(const io::PhaseSpec& p);
 
 class ServoBox : public BoxDriver {
  public:
-  static constexpr std::int64_t kStiffnessEvery = 10;  // steps between stiffness measurements
+  // The stiffness is measured with every kStiffnessReadings-th reading (and at the phase start):
+  // its terms cost twice the stress's, and it changes slowly (docs/physics.md).
+  static constexpr std::int64_t kStiffnessReadings = 10;
   ServoBox(ServoSettings s, const Vec3& phase_box, double dt);
   void begin(Engine& engine) override;
   BoxTarget at(std::int64_t kk, Engine& engine) override;
@@ -70,6 +74,7 @@ class ServoBox : public BoxDriver {
 
  private:
   double target(size_t l, std::int64_t kk) const;
+  void plan_window(std::int64_t kk);
   std::vector<double> stiffness_of(const Mat3& C) const;  // K per loop
 
   ServoSettings s_;
@@ -78,8 +83,10 @@ class ServoBox : public BoxDriver {
   std::vector<double> K_;
   std::vector<double> start_;  // S of each loop at the phase start (the ramps' beginning)
   Vec3 sigma_ = Vec3::Constant(NAN);  // the stress the next at() uses
+  std::vector<double> d_;       // per loop: the strain increment of each step of this window
   bool restored_ = false, first_ = true;
-  bool stiffness_due_ = false;  // the step just made measured the stiffness: K follows at the next at()
+  bool reading_due_ = false;    // the step just made probed the stress: the next at() reads it
+  bool stiffness_due_ = false;  // ... and the stiffness
   std::int64_t kk_ = 0;  // the last step at() was asked for
 };
 

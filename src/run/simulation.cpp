@@ -24,11 +24,11 @@ Simulation::Simulation(const Comm& comm, io::Job job, RunOptions options)
   last_read_ = init.read;
   totals_ = particle_totals(comm_, init.rows);
   derived_ = derive_physics(job_, totals_, opt_.force_general_kernel);
-  if (progress_.resuming && progress_.checkpoint_dt != derived_.dt)
+  if (progress_.resume.resuming && progress_.resume.dt != derived_.dt)
     log_warn(
         format("restart with dt = %.17g, the checkpoint was written with dt = %.17g: the run "
                "continues, but not exactly as it would have",
-               derived_.dt, progress_.checkpoint_dt));
+               derived_.dt, progress_.resume.dt));
   plan_ = plan_phases(job_, derived_, progress_, totals_.volume, init.box);
   const EngineConfig config = engine_config(job_, derived_);
   // (its checks against the rank count are job errors too)
@@ -40,12 +40,12 @@ Simulation::Simulation(const Comm& comm, io::Job job, RunOptions options)
   }
   engine_ = std::make_unique<Engine>(comm_, config, std::move(decomposition), Box(init.box), Box(init.box_ref),
                                      std::move(init.rows), std::move(init.records),
-                                     progress_.from_checkpoint ? EngineStart::Resume : EngineStart::Fresh);
+                                     progress_.resume.from_checkpoint ? EngineStart::Resume : EngineStart::Fresh);
   engine_->set_clock(step, time);
   engine_->timers().add(Section::IO, last_read_.seconds);
   checkpointer_ = std::make_unique<Checkpointer>(comm_, job_, output_dir(), opt_.write_files, opt_.quiet, progress_,
                                                  engine_->timers());
-  outputs_ = std::make_unique<Outputs>(comm_, job_, output_dir(), opt_.write_files, progress_, engine_->timers());
+  outputs_ = std::make_unique<Outputs>(comm_, job_, output_dir(), opt_.write_files, progress_.polar, engine_->timers());
   // The state as it is, for a post-mortem (every rank is there: the decision was collective).
   engine_->set_blowup_handler([this] { return checkpointer_->emergency(*engine_); });
 }
@@ -80,8 +80,8 @@ void Simulation::inject_fault() {
 AnalysisContext Simulation::analysis_context() const {
   AnalysisContext c;
   c.box = &engine_->box();
-  c.strain_reference = progress_.strain_reference;
-  c.strain_rate = progress_.strain_rate;
+  c.strain_reference = progress_.test.reference;
+  c.strain_rate = progress_.at.strain_rate;
   c.law = engine_->config().law;
   c.damping = engine_->config().damping;
   c.friction = c.law.mu > 0.0;

@@ -68,17 +68,19 @@ TEST(Servo, CubicLatticeReachesTheSpacingOfItsPressure) {
   EXPECT_NEAR(sim.measure().pressure, p, 1e-9 * p);
 }
 
-// After a step of the target by 20 %, the error shrinks by (1 - gain) per step on the affine
-// response (lambda = 1 for the cubic lattice, whose axes do not couple to first order): below
-// 1e-6 after ceil(ln(1e-6 / 0.2) / ln(1 - gain)) steps, never of the other sign.
-TEST(Servo, StepInTheTargetSettlesAsPredicted) {
-  const std::string dir = test::scratch_dir("servo-step");
+// After a step of the target by 20 %, the error shrinks by (1 - gain) per window of
+// `stress_every` steps on the affine response (lambda = 1 for the cubic lattice, whose axes do
+// not couple to first order): below 1e-6 after ceil(ln(1e-6 / 0.2) / ln(1 - gain)) windows, never
+// of the other sign. Read at the windows' ends (the probe runs there only).
+std::vector<double> window_errors(int every, double gain, int windows) {
+  const std::string dir = test::scratch_dir("servo-step-" + std::to_string(every));
   const int n = 5;
   const double d0 = 1.99;
-  const double p0 = sc_stress(d0, d0, d0), p = 1.2 * p0, gain = 0.5;
-  const std::string body = std::string(kLaw) + phase("name = \"press\"\nkind = \"isotropic\"\npressure = " +
-                                                     std::to_string(p) + "\nduration = 10.0\ngain = 0.5\n"
-                                                     "max_strain_rate = 10.0");
+  const double p = 1.2 * sc_stress(d0, d0, d0);
+  const std::string body = std::string(kLaw) +
+                           phase("name = \"press\"\nkind = \"isotropic\"\npressure = " + std::to_string(p) +
+                                 "\nduration = 10.0\ngain = " + std::to_string(gain) +
+                                 "\nmax_strain_rate = 10.0\nstress_every = " + std::to_string(every));
   Comm comm;
   Simulation sim(comm, test::particle_job(dir, "step", Vec3::Constant(n * d0), test::cubic_lattice(n, kRadius, d0), body),
                  test::quiet_options());
@@ -86,17 +88,26 @@ TEST(Servo, StepInTheTargetSettlesAsPredicted) {
   const Vec3 L0 = sim.box().lengths();
   auto driver = plan.kind->driver(plan, DriverStart{L0, L0, sim.derived().dt, sim.derived(), sim.job()});
   driver->begin(sim.engine());
-  const int predicted = static_cast<int>(std::ceil(std::log(1e-6 / 0.2) / std::log(1.0 - gain)));
   std::vector<double> error;
-  for (int kk = 1; kk <= predicted + 10; ++kk) {
+  for (int kk = 1; kk <= every * windows; ++kk) {
     sim.step(driver->at(kk, sim.engine()).lengths, false);
-    error.push_back(sim.engine().contact_stress_diagonal()[0] / p - 1.0);
+    if (kk % every == 0) error.push_back(sim.engine().contact_stress_diagonal()[0] / p - 1.0);
   }
-  for (size_t k = 0; k < error.size(); ++k) EXPECT_LE(error[k], 1e-12) << "overshoot at step " << k + 1;
-  EXPECT_LT(std::fabs(error[static_cast<size_t>(predicted) - 1]), 1e-6);
-  EXPECT_GT(std::fabs(error[static_cast<size_t>(predicted) - 4]), 1e-6);  // not faster than predicted
-  for (size_t k = 1; k < 12; ++k) EXPECT_NEAR(error[k] / error[k - 1], 1.0 - gain, 0.02) << "step " << k + 1;
   driver->end(sim.engine());
+  return error;
+}
+
+TEST(Servo, StepInTheTargetSettlesAsPredicted) {
+  const double gain = 0.5;
+  const int predicted = static_cast<int>(std::ceil(std::log(1e-6 / 0.2) / std::log(1.0 - gain)));  // 18
+  for (int every : {1, 10}) {
+    const std::vector<double> error = window_errors(every, gain, predicted + 10);
+    for (size_t k = 0; k < error.size(); ++k) EXPECT_LE(error[k], 1e-12) << "overshoot, window " << k + 1;
+    EXPECT_LT(std::fabs(error[static_cast<size_t>(predicted) - 1]), 1e-6) << "every " << every;
+    EXPECT_GT(std::fabs(error[static_cast<size_t>(predicted) - 4]), 1e-6) << "not faster than predicted";
+    for (size_t k = 1; k < 12; ++k)
+      EXPECT_NEAR(error[k] / error[k - 1], 1.0 - gain, 0.02) << "every " << every << ", window " << k + 1;
+  }
 }
 
 // Triaxial on an FCC lattice: the axial strain prescribed, the lateral stress held at its start
@@ -125,7 +136,7 @@ TEST(Servo, FccLatticeUnderMixedControlFollowsTheClosedForm) {
   EXPECT_LT(closed, 0.0);  // it widens
 }
 
-// The probe's stiffness (summed in the force loop every kStiffnessEvery steps) is the affine
+// The probe's stiffness (summed in the force loop with each stress reading) is the affine
 // stiffness of the recorded contacts, C_ab = (1/V) sum [kn (n_a d_a)(n_b d_b) + kt (delta_ab d_a^2 -
 // (n_a d_a)(n_b d_b)) if sticking], here summed independently from the analysis's samples, in
 // a frictional packing with sliding and sticking contacts; the probe's stress is the analysis's.
@@ -143,7 +154,7 @@ TEST(Servo, ProbeStiffnessAndStressAreTheContactSums) {
   for (int k = 0; k < 200; ++k) sim.step(sim.box().lengths() * (1.0 - 1e-5), false);  // shear the contacts
   Engine& e = sim.engine();
   e.watch_stress(true);
-  e.request_stiffness();
+  e.request_probe(true);
   sim.step(sim.box().lengths(), true);
   const Mat3 C = e.contact_stiffness();
   const Vec3 s = e.contact_stress_diagonal();

@@ -1,8 +1,12 @@
 #!/usr/bin/python3
 """The stress servo's cost: the same packing (a checkpoint at the servo's pressure) run for the
 same number of steps (a) under triaxial stress control (kind = "triaxial": lateral stresses held
-by the servo, axial strain at a rate) and (b) under a prescribed strain path (kind = "deform",
-uniaxial, the same axial strain in the same time), interleaved a, b, a, b, ... on the same ranks.
+by the servo, axial strain at a rate), (b) under a prescribed strain path (kind = "deform",
+uniaxial, the same axial strain in the same time) and (c) the uniaxial strain path through the
+servo's machinery with no stress axis (kind = "mixed", strain_z only: the probe and the driver
+run, the physics is (b)'s up to the path's shape), interleaved a, b, c, a, b, c, ... on the same
+ranks. (a) / (b) is the cost of a triaxial test against a strain-controlled one (the physics
+differs: the lateral box expands); (c) / (b) is the servo's own cost.
 Prints and writes min / median / max of the step loop's wall time (pardem-mpi's own "done: N
 steps in X s wall") and the ratio of the medians, with the machine (lscpu model and flags).
 usage: tools/bench/servo_cost.py CHECKPOINT PRESSURE [--ranks 2] [--repeats 5] [--time 200]
@@ -62,6 +66,14 @@ tau_end = 0.5
 """
 
 
+PROBE = """[[phase]]
+name = "load"
+kind = "mixed"
+strain_z = {strain}
+duration = {time}
+"""
+
+
 def machine() -> str:
     out = subprocess.run(["lscpu"], capture_output=True, text=True).stdout
     model = re.search(r"Model name:\s*(.*)", out)
@@ -95,7 +107,8 @@ def main() -> None:
     jobs = {"servo": COMMON.format(case="servo", start=start) +
             SERVO.format(pressure=a.pressure, strain=a.strain, time=a.time),
             "strain": COMMON.format(case="strain", start=start) +
-            STRAIN.format(strain=a.strain, period=2 * a.time)}
+            STRAIN.format(strain=a.strain, period=2 * a.time),
+            "machinery": COMMON.format(case="machinery", start=start) + PROBE.format(strain=a.strain, time=a.time)}
     for case, text in jobs.items():
         (work / f"{case}.toml").write_text(text)
     seconds = {case: [] for case in jobs}
@@ -116,14 +129,17 @@ def main() -> None:
         v = sorted(seconds[c])
         lines.append(f"| {c} | {steps[c]} | {v[0]:.3f} | {med[c]:.3f} | {v[-1]:.3f} | "
                      f"{1e6 * med[c] / steps[c]:.1f} |")
-    ratio = (med["servo"] / steps["servo"]) / (med["strain"] / steps["strain"])
-    lines += ["", f"servo / strain-controlled, median time per step: **{ratio:.4f}** "
-              f"({100 * (ratio - 1):+.2f} %)", ""]
+    per_step = {c: med[c] / steps[c] for c in jobs}
+    ratio = per_step["servo"] / per_step["strain"]
+    own = per_step["machinery"] / per_step["strain"]
+    lines += ["", f"triaxial (servo) / uniaxial strain-controlled, median time per step: **{ratio:.4f}** "
+              f"({100 * (ratio - 1):+.2f} %)",
+              f"the servo's machinery on the uniaxial path / without it: **{own:.4f}** ({100 * (own - 1):+.2f} %)", ""]
     text = "\n".join(lines)
     print(text)
     Path(a.out + ".md").write_text(text)
     Path(a.out + ".json").write_text(json.dumps({"machine": machine(), "ranks": a.ranks, "seconds": seconds,
-                                                 "steps": steps, "ratio": ratio}, indent=1) + "\n")
+                                                 "steps": steps, "ratio": ratio, "machinery_ratio": own}, indent=1) + "\n")
 
 
 if __name__ == "__main__":

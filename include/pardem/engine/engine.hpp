@@ -92,17 +92,20 @@ class Engine {
   void record_without_advancing();
   // Exact sums of the last recorded evaluation (evaluate_forces(true) or step(.., true)).
   ContactSums contact_sums() const;
-  // A stress servo's probe: while on, every force evaluation sums the diagonal of the contact
-  // virial exactly (forces/forces.hpp StressProbe; one extra reduction of 7 integers per step)
-  // and contact_stress_diagonal() is sigma_aa = (1/V) sum f_a d_a of the last evaluation
-  // (compression positive, contact part only). request_stiffness(): the next evaluation also
-  // sums the affine stiffness, contact_stiffness() = C_ab = d sigma_aa / d eps_bb (19 integers).
-  // Off (the default) costs nothing.
+  // A stress servo's probe. watch_stress(true) readies it; request_probe() makes the next force
+  // evaluation sum the diagonal of the contact virial exactly (forces/forces.hpp StressProbe;
+  // one more reduction, of 7 integers, or 19 with the stiffness), and contact_stress_diagonal()
+  // is then sigma_aa = (1/V) sum f_a d_a of that evaluation (compression positive, contact part
+  // only); with `stiffness`, contact_stiffness() is the affine C_ab = d sigma_aa / d eps_bb.
+  // Evaluations without a request cost nothing.
   void watch_stress(bool on);
   bool watching_stress() const { return watch_stress_; }
-  void request_stiffness() { probe_.stiffness = watch_stress_; }
-  Vec3 contact_stress_diagonal() const { return stress_diagonal_; }  // NaN until an evaluation while watching
-  Mat3 contact_stiffness() const { return stiffness_; }              // NaN until a requested evaluation
+  void request_probe(bool stiffness) {
+    probe_now_ = watch_stress_;
+    probe_.stiffness = watch_stress_ && stiffness;
+  }
+  Vec3 contact_stress_diagonal() const { return stress_diagonal_; }  // NaN before the first probe
+  Mat3 contact_stiffness() const { return stiffness_; }              // NaN before the first with stiffness
   // Migration, ghosts, keys and pair list now (at the same step on every rank).
   void rebuild();
   // Moves every particle to its owner under `next` and rebuilds (at the same step on every rank).
@@ -207,6 +210,7 @@ class Engine {
   ForceReport force_report_;
   ForceWorkspace force_work_;  // the force loop's packed records (scratch)
   bool watch_stress_ = false;
+  bool probe_now_ = false;  // request_probe(): the next force evaluation
   StressProbe probe_;
   Vec3 stress_diagonal_ = Vec3::Constant(NAN);
   Mat3 stiffness_ = Mat3::Constant(NAN);

@@ -39,24 +39,23 @@ struct ForceReport {
   bool finite = true;  // after a fused kick: every owned particle's new velocity and force finite
 };
 
-// What a stress servo needs every step, summed by the force loop over the touching pairs whose
-// lower member this rank owns: the diagonal of the contact virial, sum f_a d_a (force on the lower
-// member, branch lo - hi), and on request the affine stiffness sums (run/servo_box.hpp)
+// What a stress servo reads, summed by the force loop (on the evaluations it is asked for) over
+// the touching pairs whose lower member this rank owns: the diagonal of the contact virial,
+// sum f_a d_a (force on the lower member, branch lo - hi), and on request the affine stiffness
 //   k_ab = kn (n_a d_a)(n_b d_b) + kt (delta_ab d_a^2 - (n_a d_a)(n_b d_b))  [the kt term: sticking]
-// for a <= b. Each term is truncated to an integer multiple of 1/scale and the integers are
-// added: exact, so the sum is the same bits whatever the order of the pairs and the split over
-// ranks. Cheaper than the analysis's ExactAccumulator by the limbs it does not carry: one
-// multiply, one conversion and one add per term (src/forces/stress_probe.hpp).
+// for a <= b. Each term is scaled and rounded to an integer and the integers are added exactly:
+// the sum is the same bits whatever the order of the pairs and the split over ranks
+// (src/forces/stress_probe.cpp).
 __extension__ typedef __int128 ProbeSum;  // (GCC's 128-bit integer; __extension__: no -Wpedantic note)
 
 struct StressProbe {
-  double scale = 0.0;            // powers of two: a term times its scale stays below 2^46
+  double scale = 0.0;            // powers of two: a term times its scale stays near 2^42
   double stiffness_scale = 0.0;  // (Engine::watch_stress sets both from kn, kt and r_max)
   double kn = 0.0, kt = 0.0;     // of the law; kt only with friction (sliding contacts: no kt term)
   bool stiffness = false;        // sum the stiffness terms too (this evaluation)
   ProbeSum sum[3] = {0, 0, 0};   // units 1/scale
   ProbeSum stiff[6] = {0, 0, 0, 0, 0, 0};  // xx yy zz xy xz yz, units 1/stiffness_scale
-  bool overflow = false;         // a term beyond 2^62 / kBatch after scaling, or not finite
+  bool overflow = false;         // a term beyond 2^47 after scaling, or not finite
 };
 
 struct KernelChoice {

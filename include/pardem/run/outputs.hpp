@@ -33,13 +33,14 @@ std::vector<double> timeseries_row(const RowData& r);
 
 class Outputs {
  public:
-  // `enabled` false (tests): nothing is written. `progress` holds the polar counters.
-  Outputs(const Comm& comm, const io::Job& job, std::string dir, bool enabled, RunProgress& progress, Timers& timers);
+  // `enabled` false (tests): nothing is written. `polar`: the polar outputs' counters (in the
+  // run's progress, for checkpoints).
+  Outputs(const Comm& comm, const io::Job& job, std::string dir, bool enabled, PolarCounters& polar, Timers& timers);
   ~Outputs();
 
   // Collective. Creates the output directory and opens the time series (a restart continues the
-  // file it left, from step `step`). `dt`, `tc_min`: attributes of a new file.
-  void open(bool resuming, std::int64_t step, double dt, double tc_min);
+  // file it left, from step `step`). `dt`, `tc_min`, `run_id`: attributes of a new file.
+  void open(bool resuming, std::int64_t step, double dt, double tc_min, const std::string& run_id);
 
   // The schedule, for step kk (1-based) of a phase of `steps` steps.
   bool row_due(const io::PhaseSpec& ps, std::int64_t kk, std::int64_t steps) const;
@@ -62,7 +63,7 @@ class Outputs {
   const io::Job& job_;
   std::string dir_;
   bool enabled_;
-  RunProgress& progress_;
+  PolarCounters& polar_;
   Timers& timers_;
   std::unique_ptr<io::TimeSeriesWriter> series_;
 };

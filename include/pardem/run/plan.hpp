@@ -36,26 +36,47 @@ struct Derived {
   KernelChoice kernel;
 };
 
-// Where the run stands. The drivers update it; the Checkpointer stores it (io::RunState).
-struct RunProgress {
+// Where the run stands, in the parts that its owners update; the Checkpointer stores all of it
+// (io::RunState) and restore_progress() reads it back.
+// How this run began (initial_state, restore_progress: set once).
+struct ResumePoint {
   bool from_checkpoint = false;  // the particles came from a checkpoint (restart or branch)
-  bool resuming = false;         // a restart: continue phase `resume_phase` at `resume_step`
-  size_t resume_phase = 0;
-  std::int64_t resume_step = 0;
-  double checkpoint_dt = 0.0;
-  size_t phase = 0;               // the phase being run (for an emergency checkpoint) ...
-  std::int64_t phase_step = 0;    // ... and its steps done at the start of the current step
-  Vec3 phase_box = Vec3::Ones();  // the box when the current phase began
-  Vec3 strain_reference = Vec3::Ones();
-  bool has_reference = false;  // an element test has started (tau = 0 was passed)
+  bool resuming = false;         // a restart: continue phase `phase` at its step `step`
+  size_t phase = 0;
+  std::int64_t step = 0;
+  double dt = 0.0;  // of the checkpoint (a restart must keep it)
+};
+
+// The phase loop's (run/phases.cpp) and its box driver's.
+struct PhasePosition {
+  size_t phase = 0;            // the phase being run (for an emergency checkpoint) ...
+  std::int64_t step = 0;       // ... and its steps done at the start of the current step
+  Vec3 box = Vec3::Ones();     // the box when the current phase began
   Vec3 strain_rate = Vec3::Zero();
-  std::array<std::uint64_t, 4> rng{};
-  std::int64_t steps_done = 0;
-  int polar_index = 0;
-  double last_polar_tau = NAN;  // tau of the last polar output (no duplicate at a phase boundary)
-  double max_inertial = 0.0;
-  double tau = NAN;                 // tau after the last step done (or at the end of the last phase)
+  double tau = NAN;                  // tau after the last step done (or at the end of the last phase)
   std::vector<double> driver_state;  // the box driver's state read from a checkpoint (a servo's)
+};
+
+// The element test (the phases that start one, PhaseKind::starts_test, and those with a tau).
+struct ElementTest {
+  Vec3 reference = Vec3::Ones();  // the strain reference: the box where the test began
+  bool started = false;
+  double max_inertial = 0.0;  // over the phases with a tau
+};
+
+// The polar outputs' counters (Outputs).
+struct PolarCounters {
+  int index = 0;
+  double last_tau = NAN;  // tau of the last polar output (no duplicate at a phase boundary)
+};
+
+struct RunProgress {
+  ResumePoint resume;
+  PhasePosition at;
+  ElementTest test;
+  PolarCounters polar;
+  std::array<std::uint64_t, 4> rng{};  // the gas phase's random numbers
+  std::int64_t steps_done = 0;
   std::string run_id;  // written into checkpoints and the time series (run/output_folder.hpp)
 };
 
@@ -75,8 +96,8 @@ inline std::int64_t steps_for(double duration, double dt) {
 Derived derive_physics(const io::Job& job, const ParticleTotals& totals, bool force_general_kernel);
 EngineConfig engine_config(const io::Job& job, const Derived& d);
 
-// The boxes and step counts of the phases, from the box `progress.phase_box` at which the
-// phase `progress.resume_phase` begins (earlier phases are done: no steps, box `current`).
+// The boxes and step counts of the phases, from the box `progress.at.box` at which the
+// phase `progress.resume.phase` begins (earlier phases are done: no steps, box `current`).
 std::vector<PhasePlan> plan_phases(const io::Job& job, const Derived& d, const RunProgress& progress,
                                    double particle_volume, const Vec3& current);
 

@@ -69,7 +69,7 @@ class Simulation {
   std::int64_t step_count() const { return engine_->step_count(); }
   std::int64_t rebuilds() const { return engine_->rebuilds(); }
   const Timers& timers() const { return engine_->timers(); }
-  void set_strain_reference(const Vec3& L) { progress_.strain_reference = L; }
+  void set_strain_reference(const Vec3& L) { progress_.test.reference = L; }
   // Collective: the state at the end of this step, to continue at (phase, phase_step).
   io::CheckpointIO write_checkpoint(const std::string& path, size_t phase, std::int64_t phase_step) {
     return checkpointer_->write(*engine_, path, phase, phase_step);
