@@ -273,7 +273,7 @@ inline ContactSample lane_sample(const contact::BatchIn& in, const contact::Batc
 // list order (lane by lane, a 4-wide addition per vector), so every particle still sums its
 // contacts in the canonical order. No vector gather instructions: this CPU's are slower than plain
 // loads (measured); the records of each 4 touching pairs are transposed into the batch instead.
-template <bool Friction, bool Damping, bool Record>
+template <bool Friction, bool Damping, bool Record, bool Probe>
 void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::LawParams& law,
                const BackgroundDamping& bg, double dt, bool kick, ForceWorkspace& work,
                std::vector<ContactSample>* samples, ForceReport& report, StressProbe* probe) {
@@ -309,7 +309,7 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const contact::
   auto flush = [&]() __attribute__((always_inline)) {
     touching += nb;
     contact::run_batch(kernel, nb, in, out);
-    if (probe) probe_batch(*probe, nb, in, out, si, s.n_owned, Friction);
+    if constexpr (Probe) probe_batch(*probe, nb, in, out, si, s.n_owned, Friction);
     check_worst = contact::may_exceed(worst, nb, in, out);
     int l = 0;
     for (; l + 4 <= nb; l += 4) {
@@ -361,10 +361,15 @@ template <bool Friction, bool Damping>
 void pair_loop_record(bool record, ParticleStore& s, PairList& list, const Box& box, const contact::LawParams& law,
                       const BackgroundDamping& bg, double dt, bool kick, ForceWorkspace& work,
                       std::vector<ContactSample>* samples, ForceReport& report, StressProbe* probe) {
-  if (record)
-    pair_loop<Friction, Damping, true>(s, list, box, law, bg, dt, kick, work, samples, report, probe);
+  // (The probe is its own variant: the loop of the steps without one is the loop without it.)
+  if (record && probe)
+    pair_loop<Friction, Damping, true, true>(s, list, box, law, bg, dt, kick, work, samples, report, probe);
+  else if (record)
+    pair_loop<Friction, Damping, true, false>(s, list, box, law, bg, dt, kick, work, samples, report, probe);
+  else if (probe)
+    pair_loop<Friction, Damping, false, true>(s, list, box, law, bg, dt, kick, work, samples, report, probe);
   else
-    pair_loop<Friction, Damping, false>(s, list, box, law, bg, dt, kick, work, samples, report, probe);
+    pair_loop<Friction, Damping, false, false>(s, list, box, law, bg, dt, kick, work, samples, report, probe);
 }
 
 }  // namespace
@@ -372,11 +377,7 @@ void pair_loop_record(bool record, ParticleStore& s, PairList& list, const Box& 
 void compute_forces(ParticleStore& s, PairList& list, const Box& box, const contact::LawParams& law,
                     const BackgroundDamping& bg, double dt, bool kick, KernelChoice kernel, ForceWorkspace& work,
                     std::vector<ContactSample>* samples, ForceReport& report, StressProbe* probe) {
-  if (probe) {
-    for (auto& x : probe->sum) x = 0;
-    for (auto& x : probe->stiff) x = 0;
-    probe->overflow = false;
-  }
+  if (probe) probe->clear();
   if (samples) {
     // At most one sample per list entry, reserved at once: regrowing would hold the old and the
     // new block together, which was the peak memory of a run.

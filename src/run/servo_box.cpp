@@ -80,8 +80,9 @@ std::vector<double> ServoBox::stiffness_of(const Mat3& C) const {
 }
 
 void ServoBox::begin(Engine& engine) {
-  engine.watch_stress(true);
   first_ = true;
+  if (s_.loops.empty()) return;  // (a mixed phase of strain axes only: nothing to read)
+  engine.watch_stress(true);
   if (restored_) return;
   engine.request_probe(true);
   engine.record_without_advancing();  // the stress and the stiffness of the state as it is
@@ -119,7 +120,7 @@ BoxTarget ServoBox::at(std::int64_t kk, Engine& engine) {
   if (window) plan_window(kk);  // (a restart inside a window continues its increments: state)
   first_ = false;
   kk_ = kk;
-  reading_due_ = kk % s_.every == 0;
+  reading_due_ = !s_.loops.empty() && kk % s_.every == 0;
   stiffness_due_ = reading_due_ && (kk / s_.every) % kStiffnessReadings == 0;
   if (reading_due_) engine.request_probe(stiffness_due_);  // (read at kk + 1, the next window's start)
   const Vec3 L = engine.box().lengths();

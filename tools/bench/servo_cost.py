@@ -2,11 +2,11 @@
 """The stress servo's cost: the same packing (a checkpoint at the servo's pressure) run for the
 same number of steps (a) under triaxial stress control (kind = "triaxial": lateral stresses held
 by the servo, axial strain at a rate), (b) under a prescribed strain path (kind = "deform",
-uniaxial, the same axial strain in the same time) and (c) the uniaxial strain path through the
-servo's machinery with no stress axis (kind = "mixed", strain_z only: the probe and the driver
-run, the physics is (b)'s up to the path's shape), interleaved a, b, c, a, b, c, ... on the same
-ranks. (a) / (b) is the cost of a triaxial test against a strain-controlled one (the physics
-differs: the lateral box expands); (c) / (b) is the servo's own cost.
+uniaxial, the same axial strain in the same time) and (c) the triaxial phase of (a) with no stress
+reading after the first (stress_every = 10^9: the same driver and linear axial path, the lateral
+axes nearly still), interleaved a, b, c, a, b, c, ... on the same ranks. (a) / (b) is the cost of
+a triaxial test against a strain-controlled one (the physics and the path's shape differ: the
+lateral box expands, the axial rate is constant); (a) / (c) is the cost of the servo's readings.
 Prints and writes min / median / max of the step loop's wall time (pardem-mpi's own "done: N
 steps in X s wall") and the ratio of the medians, with the machine (lscpu model and flags).
 usage: tools/bench/servo_cost.py CHECKPOINT PRESSURE [--ranks 2] [--repeats 5] [--time 200]
@@ -66,12 +66,7 @@ tau_end = 0.5
 """
 
 
-PROBE = """[[phase]]
-name = "load"
-kind = "mixed"
-strain_z = {strain}
-duration = {time}
-"""
+NOREAD = SERVO + "stress_every = 1000000000\n"
 
 
 def machine() -> str:
@@ -108,7 +103,8 @@ def main() -> None:
             SERVO.format(pressure=a.pressure, strain=a.strain, time=a.time),
             "strain": COMMON.format(case="strain", start=start) +
             STRAIN.format(strain=a.strain, period=2 * a.time),
-            "machinery": COMMON.format(case="machinery", start=start) + PROBE.format(strain=a.strain, time=a.time)}
+            "noread": COMMON.format(case="noread", start=start) +
+            NOREAD.format(pressure=a.pressure, strain=a.strain, time=a.time)}
     for case, text in jobs.items():
         (work / f"{case}.toml").write_text(text)
     seconds = {case: [] for case in jobs}
@@ -131,15 +127,15 @@ def main() -> None:
                      f"{1e6 * med[c] / steps[c]:.1f} |")
     per_step = {c: med[c] / steps[c] for c in jobs}
     ratio = per_step["servo"] / per_step["strain"]
-    own = per_step["machinery"] / per_step["strain"]
+    own = per_step["servo"] / per_step["noread"]
     lines += ["", f"triaxial (servo) / uniaxial strain-controlled, median time per step: **{ratio:.4f}** "
               f"({100 * (ratio - 1):+.2f} %)",
-              f"the servo's machinery on the uniaxial path / without it: **{own:.4f}** ({100 * (own - 1):+.2f} %)", ""]
+              f"the servo's readings (every 10 steps) / none: **{own:.4f}** ({100 * (own - 1):+.2f} %)", ""]
     text = "\n".join(lines)
     print(text)
     Path(a.out + ".md").write_text(text)
     Path(a.out + ".json").write_text(json.dumps({"machine": machine(), "ranks": a.ranks, "seconds": seconds,
-                                                 "steps": steps, "ratio": ratio, "machinery_ratio": own}, indent=1) + "\n")
+                                                 "steps": steps, "ratio": ratio, "reading_ratio": own}, indent=1) + "\n")
 
 
 if __name__ == "__main__":

@@ -3,7 +3,8 @@
 // The scene's needs pick one compiled variant per call (no branches in the inner loop):
 //   friction  (mu > 0): tangential springs, torques, rotation; off: normal force only;
 //   damping   (gamma_n or gamma_t > 0): dashpot terms; off: springs only;
-//   record    (output step): each touching pair's force is kept for the analysis.
+//   record    (output step): each touching pair's force is kept for the analysis;
+//   probe     (a stress servo's reading): the exact stress (and stiffness) sums of StressProbe.
 // Variants give the same numbers as the general kernel with those terms set to zero.
 #include <cstddef>
 #include <cstdint>
@@ -56,6 +57,11 @@ struct StressProbe {
   ProbeSum sum[3] = {0, 0, 0};   // units 1/scale
   ProbeSum stiff[6] = {0, 0, 0, 0, 0, 0};  // xx yy zz xy xz yz, units 1/stiffness_scale
   bool overflow = false;         // a term beyond 2^47 after scaling, or not finite
+  void clear() {
+    for (auto& x : sum) x = 0;
+    for (auto& x : stiff) x = 0;
+    overflow = false;
+  }
 };
 
 struct KernelChoice {
