@@ -75,12 +75,7 @@ class Isotropic : public PhaseKind {
     const double pressure = ps.number("pressure");
     ServoSettings set = servo_settings(ps, s.job, s.derived.r_mean, pressure);
     for (int a = 0; a < 3; ++a) {
-      ServoLoop loop;
-      loop.weight[a] = 1.0;
-      loop.moves[a] = true;
-      loop.target_end = pressure;
-      loop.ramp_steps = steps_for(ps.number("ramp"), s.dt);
-      set.loops.push_back(loop);
+      set.loops.push_back(axis_loop(a, pressure, steps_for(ps.number("ramp"), s.dt)));
     }
     set.tolerance = ps.number("pressure_tolerance");
     set.kinetic_ratio = ps.number("kinetic_ratio");

@@ -6,7 +6,6 @@
 // (strain_x = strain_y = 0 with sigma_z).
 #include <cmath>
 
-#include "pardem/core/error.hpp"
 #include "pardem/core/log.hpp"
 #include "pardem/run/phase_kind.hpp"
 #include "servo_box.hpp"
@@ -55,13 +54,7 @@ class Mixed : public PhaseKind {
 
   void plan(PlanContext& c, PhasePlan& p) const override {
     const io::PhaseSpec& ps = p.spec;
-    if (starts_test(ps) && !c.resumed_inside) {
-      c.reference = p.box_begin;
-      c.have_reference = true;
-    } else if (!c.have_reference) {
-      throw JobError(format("%s: phase '%s' continues the element test's strain but no earlier phase starts one",
-                            c.job.locate("phase." + ps.name + ".strain_from").c_str(), ps.name.c_str()));
-    }
+    servo_reference(c, p, starts_test(ps));
     p.steps = steps_for(ps.number("duration"), c.derived.dt);
     p.box_end = p.box_begin;
     p.box_min = p.box_begin;
@@ -83,12 +76,7 @@ class Mixed : public PhaseKind {
     set.reference = s.strain_reference;
     for (int a = 0; a < 3; ++a) {
       if (ps.has(sigma_key(a))) {
-        ServoLoop loop;
-        loop.weight[a] = 1.0;
-        loop.moves[a] = true;
-        loop.target_end = ps.number(sigma_key(a));
-        loop.ramp_steps = steps_for(ps.number("ramp"), s.dt);
-        set.loops.push_back(loop);
+        set.loops.push_back(axis_loop(a, ps.number(sigma_key(a)), steps_for(ps.number("ramp"), s.dt)));
         continue;
       }
       StrainAxis& x = set.strain[a];

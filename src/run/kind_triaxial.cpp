@@ -6,7 +6,6 @@
 // "test" continues the element test's strain; "phase" starts a new one here).
 #include <cmath>
 
-#include "pardem/core/error.hpp"
 #include "pardem/core/log.hpp"
 #include "pardem/run/phase_kind.hpp"
 #include "servo_box.hpp"
@@ -53,13 +52,7 @@ class Triaxial : public PhaseKind {
   void plan(PlanContext& c, PhasePlan& p) const override {
     const io::PhaseSpec& ps = p.spec;
     const int ax = axis_of(ps);
-    if (starts_test(ps) && !c.resumed_inside) {
-      c.reference = p.box_begin;
-      c.have_reference = true;
-    } else if (!c.have_reference) {
-      throw JobError(format("%s: phase '%s' continues the element test's strain but no earlier phase starts one",
-                            c.job.locate("phase." + ps.name + ".strain_from").c_str(), ps.name.c_str()));
-    }
+    servo_reference(c, p, starts_test(ps));
     // (a restart inside the phase plans from the box where the phase began: the same numbers)
     const double eps_begin = 1.0 - p.box_begin[ax] / c.reference[ax];
     const double eps_end = ps.number("axial_strain");
@@ -98,12 +91,7 @@ class Triaxial : public PhaseKind {
     } else {
       for (int a = 0; a < 3; ++a) {
         if (a == ax) continue;
-        ServoLoop loop;
-        loop.weight[a] = 1.0;
-        loop.moves[a] = true;
-        loop.target_end = pressure;
-        loop.ramp_steps = ramp;
-        set.loops.push_back(loop);
+        set.loops.push_back(axis_loop(a, pressure, ramp));
       }
     }
     return std::make_unique<ServoBox>(set, s.phase_box, s.dt);

@@ -50,6 +50,25 @@ std::string describe_servo(const io::PhaseSpec& p) {
                 p.number("strain_limit"));
 }
 
+ServoLoop axis_loop(int axis, double target, std::int64_t ramp_steps) {
+  ServoLoop loop;
+  loop.weight[axis] = 1.0;
+  loop.moves[axis] = true;
+  loop.target_end = target;
+  loop.ramp_steps = ramp_steps;
+  return loop;
+}
+
+void servo_reference(PlanContext& c, const PhasePlan& p, bool starts_test) {
+  if (starts_test && !c.resumed_inside) {
+    c.reference = p.box_begin;
+    c.have_reference = true;
+  } else if (!c.have_reference) {
+    throw JobError(format("%s: phase '%s' continues the element test's strain but no earlier phase starts one",
+                          c.job.locate("phase." + p.spec.name + ".strain_from").c_str(), p.spec.name.c_str()));
+  }
+}
+
 ServoBox::ServoBox(ServoSettings s, const Vec3& phase_box, double dt)
     : s_(std::move(s)),
       phase_box_(phase_box),

@@ -16,6 +16,7 @@
 #include "pardem/io/job.hpp"
 #include "pardem/io/phase_kind.hpp"
 #include "pardem/run/box_driver.hpp"
+#include "pardem/run/phase_kind.hpp"
 
 namespace pardem {
 
@@ -33,6 +34,14 @@ struct StrainAxis {
   double eps_begin = 0, eps_end = 0;
   std::int64_t steps = 1;
 };
+
+// A loop holding sigma_aa of one axis at `target`, moving that axis (ramped over ramp_steps).
+ServoLoop axis_loop(int axis, double target, std::int64_t ramp_steps);
+
+// A stress-controlled phase's strain reference: the box where it begins if it starts an element
+// test (strain_from = "phase", not on a restart inside it), else the earlier test's (JobError naming
+// strain_from when there is none).
+void servo_reference(PlanContext& c, const PhasePlan& p, bool starts_test);
 
 struct ServoSettings {
   std::vector<ServoLoop> loops;
