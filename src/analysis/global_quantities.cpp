@@ -121,8 +121,8 @@ GlobalQuantities compute_global(const Comm& comm, const ParticleStore& s, const 
         acc[kFabric + 3 * a + b].add((sphere_volume(s.radius[c.lo]) + sphere_volume(s.radius[c.hi])) * c.n[a] * c.n[b]);
       }
     acc[kSumFn].add(c.fn);
-    acc[kEelN].add(contact::normal_energy(ctx.law, c.delta));
-    if (ctx.friction) acc[kEelT].add(contact::tangential_energy(ctx.law, c.xi.squaredNorm()));
+    acc[kEelN].add(contact::normal_energy(ctx.law, c.delta, s.radius[c.lo], s.radius[c.hi]));
+    if (ctx.friction) acc[kEelT].add(contact::tangential_energy(ctx.law, c.xi.squaredNorm(), c.delta, s.radius[c.lo], s.radius[c.hi]));
   }
   const int zmin = ctx.friction ? 2 : 4;  // rattlers: fewer contacts than this (physics.md 5)
   std::vector<std::int64_t> zc(2, 0);     // contacts of non-rattlers, non-rattlers

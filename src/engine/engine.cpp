@@ -23,6 +23,7 @@ Engine::Engine(const Comm& comm, const EngineConfig& config, std::unique_ptr<Dec
       box_(box),
       box_ref_(start == EngineStart::Resume ? box_ref : box) {
   halo_ = std::make_unique<Halo>(comm_, *dec_);
+  list_.rolling = config_.law.rolling.on();  // (the list keeps rolling and torsion springs)
   total_particles_ = comm_.sum(static_cast<std::int64_t>(rows.size()));
   fill_store(rows);
   std::vector<ParticleRow>().swap(rows);
@@ -109,12 +110,15 @@ void Engine::forces(bool record, double spring_dt, bool kick) {
 }
 
 void Engine::record_without_advancing() {
-  const std::vector<Vec3> f = store_.f, t = store_.t, xi = list_.xi;
+  const std::vector<Vec3> f = store_.f, t = store_.t, xi = list_.xi, xr = list_.xr;
+  const std::vector<double> xo = list_.xo;
   const std::vector<std::uint8_t> state = list_.state;
   forces(true, 0.0, false);
   store_.f = f;
   store_.t = t;
   list_.xi = xi;
+  list_.xr = xr;
+  list_.xo = xo;
   list_.state = state;
 }
 
@@ -179,10 +183,13 @@ void Engine::watch_stress(bool on) {
   probe_.kt = law.mu > 0 ? law.kt : 0.0;
   // |f_a d_a| <= |f| |d| < 2 sqrt(1 + mu^2) kn r_max^2 for overlaps below r_max (max_overlap <= 1),
   // and |k_ab| <= (kn + 2 kt) |d|^2 <= 4 (kn + 2 kt) r_max^2: each at 2^42 after scaling, 32 times
-  // below the probe's limit 2^47 (forces/stress_probe.cpp), room for dashpots.
+  // below the probe's limit 2^47 (forces/stress_probe.cpp), room for dashpots. Hertz-Mindlin: kn and
+  // kt are the tangent stiffnesses' bounds (f_n <= (2/3) S_n delta), the lanes give their own.
+  const contact::Stiffness bound = contact::stiffness_bound(law, config_.r_max);
+  const double kt_bound = law.mu > 0 ? bound.kt : 0.0;
   const double r2 = config_.r_max * config_.r_max;
-  const double force = 2.0 * std::sqrt(1.0 + law.mu * law.mu) * law.kn * r2;
-  const double stiff = 4.0 * (law.kn + 2.0 * probe_.kt) * r2;
+  const double force = 2.0 * std::sqrt(1.0 + law.mu * law.mu) * bound.kn * r2;
+  const double stiff = 4.0 * (bound.kn + 2.0 * kt_bound) * r2;
   probe_.scale = std::ldexp(1.0, 42 - std::ilogb(force) - 1);
   probe_.stiffness_scale = std::ldexp(1.0, 42 - std::ilogb(stiff) - 1);
 }

@@ -78,7 +78,7 @@ ContactSums Engine::contact_sums() const {
   for (const ContactSample& c : samples_) {
     if (!store_.owned(c.lo)) continue;  // counted by the rank owning lo, as the analysis does
     ++contacts;
-    acc[0].add(contact::normal_energy(config_.law, c.delta));
+    acc[0].add(contact::normal_energy(config_.law, c.delta, store_.radius[c.lo], store_.radius[c.hi]));
     const Vec3 f = c.fn * c.n + c.ft;  // force on lo from hi
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) acc[1 + 3 * a + b].add(f[a] * c.d[b]);

@@ -24,7 +24,7 @@ constexpr double kLimit = 140737488355328.0;   // 2^47
 
 // (Arithmetic weights, not branches: w = scale or 0 per lane, so that the passes vectorise.)
 void probe_batch(StressProbe& probe, int nb, const contact::BatchIn& in, const contact::BatchOut& out,
-                 const Index* si, Index n_owned, bool friction) {
+                 const Index* si, Index n_owned, bool friction, const double* kn_lane, const double* kt_lane) {
   alignas(64) double w[kBatch];
   for (int l = 0; l < nb; ++l) w[l] = si[l] < n_owned ? probe.scale : 0.0;
   // The three stress terms in one pass (one load of w, one loop's overhead).
@@ -49,15 +49,16 @@ void probe_batch(StressProbe& probe, int nb, const contact::BatchIn& in, const c
   if (!probe.stiffness) return;
   // k_ab = (kn - kt_l) nd_a nd_b + kt_l delta_ab d_a^2, kt_l = kt on sticking lanes (friction),
   // nd_a = n_a d_a; the six a <= b in one pass.
-  alignas(64) double kt[kBatch];
-  for (int l = 0; l < nb; ++l) kt[l] = friction && out.sliding[l] == 0 ? probe.kt : 0.0;
-  const double to_stiffness = probe.stiffness_scale / probe.scale, kn = probe.kn;
+  alignas(64) double kt[kBatch], kn[kBatch];
+  for (int l = 0; l < nb; ++l) kt[l] = friction && out.sliding[l] == 0 ? (kt_lane ? kt_lane[l] : probe.kt) : 0.0;
+  for (int l = 0; l < nb; ++l) kn[l] = kn_lane ? kn_lane[l] : probe.kn;
+  const double to_stiffness = probe.stiffness_scale / probe.scale;
   double k[6] = {0, 0, 0, 0, 0, 0};
   double k0 = 0, k1 = 0, k2 = 0, k3 = 0, k4 = 0, k5 = 0;
   bad = 0;
 #pragma omp simd reduction(+ : k0, k1, k2, k3, k4, k5) reduction(| : bad)
   for (int l = 0; l < nb; ++l) {
-    const double c = w[l] * to_stiffness, kn_t = kn - kt[l];
+    const double c = w[l] * to_stiffness, kn_t = kn[l] - kt[l];
     const double n0 = out.n[0][l] * in.d[0][l], n1 = out.n[1][l] * in.d[1][l], n2 = out.n[2][l] * in.d[2][l];
     const double t[6] = {c * (kn_t * n0 * n0 + kt[l] * in.d[0][l] * in.d[0][l]),
                          c * (kn_t * n1 * n1 + kt[l] * in.d[1][l] * in.d[1][l]),

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "checkpoint_contacts.hpp"
 #include "checkpoint_guard.hpp"
 #include "hdf5_util.hpp"
 #include "pardem/core/error.hpp"
@@ -166,36 +167,6 @@ void pause_before_rename(const std::string& path, const std::string& tmp, int me
   }
 }
 
-// The contact columns of this rank's block: contacts go to the rank of the block of their lower
-// id; sorted there, they are in global order.
-struct ContactColumns {
-  std::vector<std::uint32_t> pair;
-  std::vector<double> spring;
-  std::vector<std::uint8_t> state;
-  std::int64_t offset = 0, count = 0, total = 0;
-};
-ContactColumns contact_columns(const Comm& comm, std::vector<HistoryRecord> records, std::int64_t N) {
-  const int P = comm.size();
-  std::vector<HistoryRecord> rec =
-      send_rows(comm, records, [&](const HistoryRecord& r) { return block_of(r.a, N, P); });
-  std::vector<HistoryRecord>().swap(records);
-  std::sort(rec.begin(), rec.end(), history_less);
-  ContactColumns c;
-  c.total = comm.sum(static_cast<std::int64_t>(rec.size()));
-  c.offset = comm.exscan(static_cast<std::int64_t>(rec.size()));
-  c.count = static_cast<std::int64_t>(rec.size());
-  c.pair.resize(2 * rec.size());
-  c.spring.resize(3 * rec.size());
-  c.state.resize(rec.size());
-  for (size_t k = 0; k < rec.size(); ++k) {
-    c.pair[2 * k] = rec[k].a;
-    c.pair[2 * k + 1] = rec[k].b;
-    for (int a = 0; a < 3; ++a) c.spring[3 * k + a] = rec[k].xi[a];
-    c.state[k] = rec[k].state;
-  }
-  return c;
-}
-
 // Before anything is allocated for them: the datasets are stored whole (contiguous, not
 // compressed), so the file holds at least their bytes. Ids are 32-bit.
 void check_counts(std::int64_t N, std::int64_t M, std::int64_t file_size) {
@@ -267,14 +238,8 @@ CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunStat
       });
       std::vector<ParticleRow>().swap(block);  // (freed before the contacts are written)
     }
-    const hid_t d = H5T_NATIVE_DOUBLE;
     Handle gc = h5::create_group(file.get(), "contacts");
-    h5::write_rows(comm, gc.get(), "pair", H5T_NATIVE_UINT32, 4, M, 2, cc.offset, cc.count, cc.pair.data(),
-                   "particle ids a < b of each touching contact");
-    h5::write_rows(comm, gc.get(), "spring", d, 8, M, 3, cc.offset, cc.count, cc.spring.data(),
-                   "tangential spring xi, oriented from a to b");
-    h5::write_rows(comm, gc.get(), "state", H5T_NATIVE_UINT8, 1, M, 1, cc.offset, cc.count, cc.state.data(),
-                   "contact state bits: 1 touching, 2 sliding");
+    write_contact_columns(comm, gc.get(), M, cc);
     gc.reset();
     // The metadata is written at the flush: it fails, too, on a full disk.
     const bool flushed = H5Fflush(file.get(), H5F_SCOPE_LOCAL) >= 0;
@@ -347,27 +312,10 @@ CheckpointIO read_checkpoint(const Comm& comm, const std::string& path, RunState
       const ParticleRow& r = rows[static_cast<size_t>(q)];
       ids_ok &= r.id == static_cast<std::uint64_t>(begin + q) && r.radius > 0 && r.mass > 0;
     }
-    const hid_t d = H5T_NATIVE_DOUBLE;
     if (comm.any(!ids_ok))
       throw std::runtime_error("particle rows are not the ids 0..N-1 with positive radius and mass");
     Handle gc(H5Gopen2(file.get(), "contacts", H5P_DEFAULT), H5Gclose);
-    const std::int64_t rbegin = block_begin(M, P, me), rcount = block_begin(M, P, me + 1) - rbegin;
-    std::vector<std::uint32_t> pair(2 * static_cast<size_t>(rcount));
-    std::vector<double> spring(3 * static_cast<size_t>(rcount));
-    std::vector<std::uint8_t> cstate(static_cast<size_t>(rcount));
-    h5::read_rows(comm, gc.get(), "pair", H5T_NATIVE_UINT32, 4, M, 2, rbegin, rcount, pair.data());
-    h5::read_rows(comm, gc.get(), "spring", d, 8, M, 3, rbegin, rcount, spring.data());
-    h5::read_rows(comm, gc.get(), "state", H5T_NATIVE_UINT8, 1, M, 1, rbegin, rcount, cstate.data());
-    records.resize(static_cast<size_t>(rcount));
-    bool pairs_ok = true;
-    for (size_t k = 0; k < records.size(); ++k) {
-      HistoryRecord& r = records[k];
-      r.a = pair[2 * k];
-      r.b = pair[2 * k + 1];
-      r.xi = Vec3(spring[3 * k], spring[3 * k + 1], spring[3 * k + 2]);
-      r.state = cstate[k];
-      pairs_ok &= r.a < r.b && static_cast<std::int64_t>(r.b) < N;
-    }
+    const bool pairs_ok = read_contact_records(comm, gc.get(), M, N, records);
     if (comm.any(!pairs_ok)) throw std::runtime_error("contact rows are not valid id pairs a < b < N");
   } catch (const std::runtime_error& e) {
     throw fail(e.what());

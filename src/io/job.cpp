@@ -11,6 +11,7 @@
 #include <map>
 #include <tuple>
 
+#include "job_contact.hpp"
 #include "job_context.hpp"
 #include "job_schema.hpp"
 #include "pardem/core/error.hpp"
@@ -294,8 +295,11 @@ void check_frictionless(Context& c, const Job& job, const PhaseKindTable& kinds)
 // Rules between keys, and the defaults that depend on other keys.
 void check_combinations(Context& c, Job& job, const PhaseKindTable& kinds) {
   check_particles(c, job, kinds);
+  check_contact_model(c, job, kinds);
+  check_rolling(c, job);
   exactly_one(c, "time", "dt", "dt_over_tc");
-  if (job.contact.law.mu > 0 && !(job.contact.law.kt > 0) && c.valid("contact.kt")) {
+  if (job.contact.law.model == contact::Model::Linear && job.contact.law.mu > 0 && !(job.contact.law.kt > 0) &&
+      c.valid("contact.kt")) {
     c.report(
         c.locate("contact.kt"), "contact.kt",
         "must be > 0 when contact.mu > 0 (friction needs a tangential spring), got " + number_text(job.contact.law.kt));

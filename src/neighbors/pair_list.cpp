@@ -144,7 +144,9 @@ std::vector<std::uint64_t> candidate_pairs(const CellGrid& g, const CellOrdered&
 
 void build_pair_list(const ParticleStore& s, const Box& box, const CellGrid& g, double skin,
                      const std::vector<HistoryRecord>& history, PairList& list, NeighborStats& stats) {
+  const bool rolling = list.rolling;
   list = PairList{};  // freed, then sized exactly below: a cleared list kept up to twice its entries
+  list.rolling = rolling;
   const Index n = s.size();
   std::vector<Index> order(static_cast<size_t>(n));
   std::iota(order.begin(), order.end(), 0);
@@ -170,6 +172,10 @@ void build_pair_list(const ParticleStore& s, const Box& box, const CellGrid& g, 
   list.hi.reserve(pairs.size());
   list.xi.reserve(pairs.size());
   list.state.reserve(pairs.size());
+  if (rolling) {
+    list.xr.reserve(pairs.size());
+    list.xo.reserve(pairs.size());
+  }
   for (std::uint64_t p : pairs) {
     const Index i = order[p >> 32], j = order[p & 0xFFFFFFFFu];
     list.lo.push_back(i);
@@ -181,6 +187,10 @@ void build_pair_list(const ParticleStore& s, const Box& box, const CellGrid& g, 
     } else {
       list.xi.push_back(Vec3::Zero());
       list.state.push_back(0);
+    }
+    if (rolling) {
+      list.xr.push_back(r ? r->xr : Vec3::Zero());
+      list.xo.push_back(r ? r->xo : 0.0);
     }
   }
   stats.pairs = static_cast<std::int64_t>(list.size());
@@ -195,6 +205,10 @@ HistoryRecord history_of(const PairList& list, const ParticleStore& s, size_t k)
   r.b = std::max(gi, gj);
   r.xi = gi < gj ? list.xi[k] : Vec3(-list.xi[k]);
   r.state = list.state[k];
+  if (list.rolling) {
+    r.xr = list.xr[k];
+    r.xo = list.xo[k];
+  }
   return r;
 }
 

@@ -73,7 +73,7 @@ void EngineObjective::measure() {
   for (const ContactSample& c : engine_.samples()) {
     if (!s.owned(c.lo)) continue;  // each contact once: by the rank owning its lo particle
     ++count;
-    acc[0].add(contact::normal_energy(law, c.delta));
+    acc[0].add(contact::normal_energy(law, c.delta, s.radius[c.lo], s.radius[c.hi]));
     acc[1].add(c.fn);
   }
   engine_.comm().sum_inplace(acc);

@@ -118,10 +118,19 @@ Derived derive_physics(const io::Job& job, const ParticleTotals& totals, bool fo
   d.r_max = totals.r_max;
   d.r_mean = totals.r_mean;
   d.m_min = mass(d.r_min);
-  d.smallest = contact::normal_timing(law, d.m_min, d.m_min);
-  d.mean = contact::normal_timing(law, mass(d.r_mean), mass(d.r_mean));
-  d.largest = contact::normal_timing(law, mass(d.r_max), mass(d.r_max));
-  d.tangential_smallest = contact::tangential_timing(law, d.m_min, d.m_min);
+  // Like pairs of the smallest, mean and largest radius. Hertz-Mindlin: at the largest expected
+  // impact speed (contact.impact_speed), whose contact is the shortest and stiffest.
+  const bool hertz = law.model == contact::Model::HertzMindlin;
+  const double v = job.contact.impact_speed;
+  auto timing = [&](double r) {
+    return hertz ? contact::hertz_timing(law, mass(r), mass(r), r, r, v) : contact::normal_timing(law, mass(r), mass(r));
+  };
+  d.smallest = timing(d.r_min);
+  d.mean = timing(d.r_mean);
+  d.largest = timing(d.r_max);
+  d.tangential_smallest = hertz ? contact::hertz_tangential_timing(law, d.m_min, d.m_min, d.r_min, d.r_min, v)
+                                : contact::tangential_timing(law, d.m_min, d.m_min);
+  if (hertz) d.largest_overlap = contact::hertz_max_overlap(law, d.m_min, d.m_min, d.r_min, d.r_min, v) / d.r_min;
   d.kernel =
       force_general_kernel || job.contact.general_kernel ? KernelChoice::general() : KernelChoice::for_scene(law);
 
@@ -131,6 +140,12 @@ Derived derive_physics(const io::Job& job, const ParticleTotals& totals, bool fo
                "= %.4g >= omega0 = %.4g; gamma_n must be below %.4g",
                job.locate("contact.gamma_n").c_str(), d.r_min, d.smallest.eta, d.smallest.omega0,
                2.0 * d.smallest.m_red * d.smallest.omega0));
+  }
+  if (law.mu > 0 && d.tangential_smallest.overdamped && hertz) {
+    throw JobError(
+        format("%s: the tangential oscillation is overdamped at this restitution (eta_t = %.4g >= omega_t = "
+               "%.4g: the Tsuji dashpot's ratio is 0.935 * 2 sqrt(5/6) |beta|, below 1 for e > 0.095)",
+               job.locate("contact.restitution").c_str(), d.tangential_smallest.eta, d.tangential_smallest.omega0));
   }
   if (law.mu > 0 && d.tangential_smallest.overdamped) {
     throw JobError(
@@ -146,7 +161,11 @@ Derived derive_physics(const io::Job& job, const ParticleTotals& totals, bool fo
   // a particle with z <= 12 contacts (Gershgorin bound on the stiffness matrix): the pair
   // frequency omega0 of the lightest pair times sqrt(12). Tangential springs couple through
   // rotation with 3.5 kt. Background damping adds dt < 2 m_min / gamma_bt.
-  const double omega = std::max(d.smallest.omega0, law.mu > 0 ? d.tangential_smallest.omega0 : 0.0);
+  double omega = std::max(d.smallest.omega0, law.mu > 0 ? d.tangential_smallest.omega0 : 0.0);
+  // Rolling and torsion springs turn the pair against each other: omega^2 = k R*^2 (1/I_i + 1/I_j)
+  // = 1.25 k / m for a like pair of solid spheres (I = 0.4 m a^2, R* = a / 2).
+  if (law.rolling.on())
+    omega = std::max(omega, std::sqrt(1.25 * std::max(law.rolling.kr, law.rolling.ko) / d.m_min));
   d.dt_bound = 2.0 / (std::sqrt(12.0) * omega);
   if (damping.translational > 0) d.dt_bound = std::min(d.dt_bound, 2.0 * d.m_min / damping.translational);
   const std::string key = absolute ? "time.dt" : "time.dt_over_tc";

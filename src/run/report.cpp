@@ -52,10 +52,28 @@ std::vector<std::string> Simulation::describe() const {
              totals_.volume / engine_->box().volume()));
   const contact::LawParams& law = engine_->config().law;
   const BackgroundDamping& damping = engine_->config().damping;
-  out.push_back(
-      format("contact: kn %.6g, kt %.6g, gamma_n %.6g, gamma_t %.6g, mu %.6g; "
-             "background damping %.6g (translation), %.6g (rotation)",
-             law.kn, law.kt, law.gamma_n, law.gamma_t, law.mu, damping.translational, damping.rotational));
+  if (law.model == contact::Model::HertzMindlin) {
+    const contact::HertzMaterial& m = law.hertz;
+    out.push_back(
+        format("contact: Hertz-Mindlin, E %.6g, nu %.6g (E* %.6g, G* %.6g), restitution %.6g (beta %.6g), mu %.6g; "
+               "background damping %.6g (translation), %.6g (rotation)",
+               m.youngs, m.poisson, m.e_star(), m.g_star(), m.restitution, m.beta(), law.mu, damping.translational,
+               damping.rotational));
+    out.push_back(format("tc and omega0 at the impact speed %.6g (contact.impact_speed): the smallest pair's largest "
+                         "overlap %.4g r_min; tc = 2.8683 (m*^2 / (R* E*^2 v))^(1/5), omega0 = sqrt(S_n(delta_max) / m*)",
+                         job_.contact.impact_speed, d.largest_overlap));
+  } else {
+    out.push_back(
+        format("contact: kn %.6g, kt %.6g, gamma_n %.6g, gamma_t %.6g, mu %.6g; "
+               "background damping %.6g (translation), %.6g (rotation)",
+               law.kn, law.kt, law.gamma_n, law.gamma_t, law.mu, damping.translational, damping.rotational));
+  }
+  if (law.rolling.on()) {
+    const contact::RollingParams& r = law.rolling;
+    out.push_back(format("rolling resistance: k_r %.6g, gamma_r %.6g, mu_r %.6g; torsion: k_o %.6g, gamma_o %.6g, "
+                         "mu_o %.6g (Luding 2008, couples at R*)",
+                         r.kr, r.gamma_r, r.mu_r, r.ko, r.gamma_o, r.mu_o));
+  }
   out.push_back("pair (radii)            tc          e_n       eta/omega0");
   auto row = [&](const char* name, double r, const contact::PairTiming& t) {
     out.push_back(format("%-8s (%5.3g, %5.3g)   %.5g   %.6f   %.4g", name, r, r, t.tc, t.e_n, t.eta / t.omega0));

@@ -22,3 +22,9 @@ set_tests_properties(app_servo_job PROPERTIES TIMEOUT 1200 PROCESSORS 2 LABELS a
 add_test(NAME app_lattice_gas COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/app/test_lattice_gas.py
          $<TARGET_FILE:pardem-mpi> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/scratch-lattice)
 set_tests_properties(app_lattice_gas PROPERTIES TIMEOUT 600 PROCESSORS 2 LABELS app)
+add_test(NAME app_hertz_job COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/app/test_hertz_job.py
+         $<TARGET_FILE:pardem-mpi> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/scratch-hertz)
+set_tests_properties(app_hertz_job PROPERTIES TIMEOUT 900 PROCESSORS 2 LABELS app)
+add_test(NAME app_rolling_job COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/app/test_rolling_job.py
+         $<TARGET_FILE:pardem-mpi> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/scratch-rolling)
+set_tests_properties(app_rolling_job PROPERTIES TIMEOUT 900 PROCESSORS 2 LABELS app)

@@ -67,7 +67,7 @@ class TwoParticle : public ::testing::Test {
 // Normal impact: tc = pi / sqrt(omega0^2 - eta^2) and e_n = exp(-eta tc) for several pairs and
 // speeds; e_n does not depend on the impact speed.
 TEST_F(TwoParticle, NormalImpactGivesAnalyticContactTimeAndRestitution) {
-  const contact::LawParams law{1e5, 2e4, 100, 20, 0.1};
+  const contact::LawParams law = contact::linear_law(1e5, 2e4, 100, 20, 0.1);
   const double pairs[][2] = {{1.0, 1.0}, {0.8, 0.8}, {1.2, 1.2}, {0.8, 1.2}};
   for (const auto& pr : pairs) {
     for (double speed : {0.01, 0.1}) {
@@ -96,7 +96,7 @@ TEST_F(TwoParticle, NormalImpactGivesAnalyticContactTimeAndRestitution) {
 TEST_F(TwoParticle, ObliqueImpactReproducesTangentialRestitutionTable) {
   const double psi[] = {0.1, 1, 2, 3, 4, 5, 6, 8, 10, 20};
   const double beta_ref[] = {0.863, 0.837, 0.793, 0.724, 0.605, 0.395, 0.162, -0.128, -0.303, -0.651};
-  const contact::LawParams law{1e5, 2e4, 100, 20, 0.1};
+  const contact::LawParams law = contact::linear_law(1e5, 2e4, 100, 20, 0.1);
   const double tc = contact::normal_timing(law, mass(1), mass(1)).tc;
   const double vn = 1e-3;
   for (int k = 0; k < 10; ++k) {
@@ -120,7 +120,7 @@ TEST_F(TwoParticle, ObliqueImpactReproducesTangentialRestitutionTable) {
 // Sticking limit without tangential damping: beta = -cos(pi sqrt(3.5 kt/kn)) = 0.871 for kt/kn = 0.2
 // (gamma_t = 0, large mu so the contact never slides).
 TEST_F(TwoParticle, StickingLimitWithoutTangentialDamping) {
-  const contact::LawParams law{1e5, 2e4, 0, 0, 10};
+  const contact::LawParams law = contact::linear_law(1e5, 2e4, 0, 0, 10);
   const double tc = contact::normal_timing(law, mass(1), mass(1)).tc;
   const double vn = 1e-3, vt = 1e-4;
   Comm comm;
@@ -145,7 +145,7 @@ TEST_F(TwoParticle, StickingLimitWithoutTangentialDamping) {
 // O(dt) error of either sign from the force jumps at onset and separation; the mean is the bias
 // a packing sees): the bias must stay at the 1e-3 level.
 TEST_F(TwoParticle, StickingRestitutionIsUnbiasedAtCoarseSteps) {
-  const contact::LawParams law{1e5, 2e4, 0, 0, 10};
+  const contact::LawParams law = contact::linear_law(1e5, 2e4, 0, 0, 10);
   const double tc = contact::normal_timing(law, mass(1), mass(1)).tc;
   const double vn = 1e-3, vt = 1e-4;
   const double exact = -std::cos(M_PI * std::sqrt(3.5 * 0.2));

@@ -111,7 +111,7 @@ std::vector<ParticleRow> lattice_rows(const Comm& comm, const Box& box, int n, d
   return rows;
 }
 
-const contact::LawParams kLaw{1e5, 2e4, 100, 20, 0.1};
+const contact::LawParams kLaw = contact::linear_law(1e5, 2e4, 100, 20, 0.1);
 
 }  // namespace
 

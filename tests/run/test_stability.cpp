@@ -33,7 +33,7 @@ io::Job lattice(const std::string& dir, const std::string& name, const std::stri
 
 // The bound the start-up check uses for this law (2 / (sqrt(12) omega0) of the lightest pair).
 double bound(double mu) {
-  const contact::LawParams law{1e5, 2e4, 100, 20, mu};
+  const contact::LawParams law = contact::linear_law(1e5, 2e4, 100, 20, mu);
   const auto n = contact::normal_timing(law, kMass1, kMass1), t = contact::tangential_timing(law, kMass1, kMass1);
   return 2.0 / (std::sqrt(12.0) * std::max(n.omega0, mu > 0 ? t.omega0 : 0.0));
 }
@@ -230,7 +230,7 @@ TEST(Stability, WidePolydispersity) {
 TEST(Stability, StiffAndSoftTangentialSprings) {
   const std::string dir = test::scratch_dir("ktkn");
   for (double ratio : {1.0, 0.01}) {
-    const double kt = 1e5 * ratio, tc = contact::normal_timing({1e5, kt, 0, 0, 10}, kMass1, kMass1).tc;
+    const double kt = 1e5 * ratio, tc = contact::normal_timing(contact::linear_law(1e5, kt, 0, 0, 10), kMass1, kMass1).tc;
     std::ostringstream body;
     body << "[contact]\nkn = 1e5\nkt = " << kt << "\nmu = 10.0\n[time]\ndt = " << tc / 4000
          << "\n[neighbors]\nskin = 0.05\n[[phase]]\nname = \"run\"\nkind = \"relax\"\nduration = 100.0\n";
@@ -257,8 +257,8 @@ TEST(Stability, StiffAndSoftTangentialSprings) {
     }
     EXPECT_TRUE(touched);
     // The bound: with kt = kn the tangential frequency sqrt(3.5) times the normal one sets it.
-    const auto n = contact::normal_timing({1e5, kt, 0, 0, 10}, kMass1, kMass1);
-    const auto t = contact::tangential_timing({1e5, kt, 0, 0, 10}, kMass1, kMass1);
+    const auto n = contact::normal_timing(contact::linear_law(1e5, kt, 0, 0, 10), kMass1, kMass1);
+    const auto t = contact::tangential_timing(contact::linear_law(1e5, kt, 0, 0, 10), kMass1, kMass1);
     EXPECT_NEAR(sim.derived().dt_bound, 2.0 / (std::sqrt(12.0) * std::max(n.omega0, t.omega0)), 1e-12);
   }
 }

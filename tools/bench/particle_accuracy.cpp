@@ -45,7 +45,7 @@ namespace {
 
 constexpr double kRho = 2000.0;
 double mass(double a) { return kRho * 4.0 / 3.0 * M_PI * a * a * a; }
-const contact::LawParams kLaw{1e5, 2e4, 100, 20, 0.1};  // the paper's law (physics.md 1)
+const contact::LawParams kLaw = contact::linear_law(1e5, 2e4, 100, 20, 0.1);  // the paper's law (physics.md 1)
 
 std::string body(double dt, const std::string& integrator) {
   std::ostringstream s;

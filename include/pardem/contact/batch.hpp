@@ -25,6 +25,7 @@ struct BatchIn {
   alignas(64) double dvh[3][kBatch];  // vh_i - vh_j (half step)
   alignas(64) double wpi[3][kBatch], wpj[3][kBatch], whi[3][kBatch], whj[3][kBatch];
   alignas(64) double xi[3][kBatch];  // tangential spring (updated in place)
+  alignas(64) double xr[3][kBatch], xo[kBatch];  // rolling and torsion springs (laws with kRolling)
 };
 
 struct BatchOut {
@@ -140,6 +141,23 @@ __attribute__((always_inline)) inline SpringPart load_spring(const BatchIn& in, 
   return sp;
 }
 
+__attribute__((always_inline)) inline RollSprings load_roll(const BatchIn& in, int l) {
+  return {L3{in.xr[0][l], in.xr[1][l], in.xr[2][l]}, in.xo[l]};
+}
+// The rolling stage's springs back to the inputs and its torques added to both torques.
+__attribute__((always_inline)) inline void store_roll(const RollPart& r, int l, BatchIn& in, BatchOut& out) {
+  in.xr[0][l] = r.springs.xr.x;
+  in.xr[1][l] = r.springs.xr.y;
+  in.xr[2][l] = r.springs.xr.z;
+  in.xo[l] = r.springs.xo;
+  out.ti[0][l] = out.ti[0][l] + r.t.x;
+  out.ti[1][l] = out.ti[1][l] + r.t.y;
+  out.ti[2][l] = out.ti[2][l] + r.t.z;
+  out.tj[0][l] = out.tj[0][l] - r.t.x;
+  out.tj[1][l] = out.tj[1][l] - r.t.y;
+  out.tj[2][l] = out.tj[2][l] - r.t.z;
+}
+
 // The law is copied into a local (its parameters become registers: a load through the reference
 // may not be speculated, and the branch around it would keep the loop scalar). `GCC ivdep`, not
 // `omp simd`: omp simd privatises the lane's structs into per-lane arrays, which stops the loop
@@ -158,26 +176,31 @@ template <class Law>
 void run_batch(const Law& law_in, int count, BatchIn& in, BatchOut& out) {
   const Law law = law_in;
   if constexpr (Law::kTangential) {
-#pragma GCC ivdep
+#pragma GCC ivdep  // loop: stage
     for (int l = 0; l < count; ++l) store_normal(law.normal(load_lane<false>(in, l)), l, out);
-#pragma GCC ivdep
+#pragma GCC ivdep  // loop: stage
     for (int l = 0; l < count; ++l) store_rotation(law.rotate(load_lane<true>(in, l), load_normal(out, l)), l, out);
-#pragma GCC ivdep
+#pragma GCC ivdep  // loop: stage
     for (int l = 0; l < count; ++l)
       store_spring(law.spring(load_lane<true>(in, l), load_normal(out, l), load_rotation(out, l)), l, in, out);
-#pragma GCC ivdep
+#pragma GCC ivdep  // loop: stage
     for (int l = 0; l < count; ++l) {
       const Coulomb k = law.coulomb(out.fn[l], L3{out.ft[0][l], out.ft[1][l], out.ft[2][l]});
       out.factor[l] = k.factor;
       out.sliding[l] = k.slide;
     }
-#pragma GCC ivdep
+#pragma GCC ivdep  // loop: stage
     for (int l = 0; l < count; ++l) {
       const Coulomb k{out.factor[l], out.sliding[l]};
       store_lane<true>(law.limit(load_lane<false>(in, l), load_normal(out, l), load_spring(in, out, l), k), l, in, out);
     }
+    if constexpr (Law::kRolling) {  // rolling and torsion resistance: a sixth stage
+#pragma GCC ivdep  // loop: rolling
+      for (int l = 0; l < count; ++l)
+        store_roll(law.roll(load_lane<true>(in, l), load_normal(out, l), load_roll(in, l)), l, in, out);
+    }
   } else {
-#pragma GCC ivdep
+#pragma GCC ivdep  // loop: frictionless
     for (int l = 0; l < count; ++l) store_lane<false>(law(load_lane<false>(in, l)), l, in, out);
   }
 }
@@ -188,7 +211,7 @@ void run_batch(const Law& law_in, int count, BatchIn& in, BatchOut& out) {
 // one (the same pair and ratio as a test per lane).
 inline bool may_exceed(double worst, int nb, const BatchIn& in, const BatchOut& out) {
   std::int64_t any = 0;
-#pragma GCC ivdep
+#pragma GCC ivdep  // loop: overlap
   for (int l = 0; l < nb; ++l) any |= !(out.delta[l] <= worst * std::min(in.ai[l], in.aj[l])) ? 1 : 0;
   return any != 0;
 }

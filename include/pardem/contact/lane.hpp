@@ -63,4 +63,17 @@ struct Coulomb {
   std::int64_t slide;  // 1 when sliding (not a bool: GCC 12 does not vectorise a loop over bools)
 };
 
+// The rolling and torsion springs of a contact (contact/rolling_torsion.hpp): the rolling spring
+// in the tangent plane, the torsion spring's length along n. Neither changes sign when i and j are
+// swapped (their velocities do not), unlike xi.
+struct RollSprings {
+  L3 xr;
+  double xo;
+};
+// What the rolling stage returns: the updated springs and the torques it adds (on i; j gets -t).
+struct RollPart {
+  RollSprings springs;
+  L3 t;
+};
+
 }  // namespace pardem::contact

@@ -20,19 +20,9 @@
 #include <cmath>
 
 #include "pardem/contact/lane.hpp"
+#include "pardem/contact/law_params.hpp"
 
 namespace pardem::contact {
-
-// The law's parameters, filled by io from [contact] (io::Job::contact.law) and used as they are.
-struct LawParams {
-  double kn = 0, kt = 0, gamma_n = 0, gamma_t = 0, mu = 0;
-};
-
-// The law's elastic energies of one contact: its normal spring's kn delta^2 / 2 and its tangential
-// spring's kt |xi|^2 / 2. The time series, the minimiser and the analysis sum these, not a formula
-// of their own (another law brings its own).
-inline double normal_energy(const LawParams& p, double delta) { return 0.5 * p.kn * delta * delta; }
-inline double tangential_energy(const LawParams& p, double xi2) { return 0.5 * p.kt * xi2; }
 
 // The time over which the spring grows this step: dt, but for a contact that began inside the
 // step only the part spent touching (delta / approach speed). Without it the spring starts with
@@ -52,6 +42,8 @@ inline double spring_step(double delta, double approach_h, double dt, double xi2
 template <bool Friction, bool Damping>
 struct LinearSpringDashpot {
   static constexpr bool kTangential = Friction;  // reads and writes the spring and rotations
+  static constexpr bool kStiffnessVaries = false;  // kn and kt are constants (the stress probe's)
+  static constexpr bool kRolling = false;  // no rolling or torsion springs (contact/rolling_torsion.hpp)
 
   LawParams p;
   double dt;
@@ -190,5 +182,14 @@ PairTiming normal_timing(const LawParams& p, double m_i, double m_j);
 // The tangential oscillation of two spheres in sticking contact (with rotation):
 // omega_t^2 = kt (1/m_i + 1/m_j + a_i^2/I_i + a_j^2/I_j) = 3.5 kt / m_red for solid spheres.
 PairTiming tangential_timing(const LawParams& p, double m_i, double m_j);
+// Hertz-Mindlin, for an impact at speed v of spheres a_i, a_j (masses m_i, m_j): tc is the
+// undamped Hertz duration 2 (delta_max / v) * sqrt(pi) Gamma(7/5) / Gamma(9/10) = 2.8683
+// (m*^2 / (R* E*^2 v))^(1/5); omega0 = sqrt(S_n / m*) with the tangent stiffness S_n at delta_max
+// (the stiffest the contact gets), eta = the dashpot's rate at delta_max, e_n the material's.
+// Tangential: omega_t^2 = 3.5 S_t / m* with S_t = 8 G* sqrt(R* delta_max).
+PairTiming hertz_timing(const LawParams& p, double m_i, double m_j, double a_i, double a_j, double v);
+PairTiming hertz_tangential_timing(const LawParams& p, double m_i, double m_j, double a_i, double a_j, double v);
+// The largest overlap of that impact: delta_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5).
+double hertz_max_overlap(const LawParams& p, double m_i, double m_j, double a_i, double a_j, double v);
 
 }  // namespace pardem::contact

@@ -1,8 +1,9 @@
 #pragma once
 // The force loop: every pair of the list through the contact law, then background damping.
-// The scene's needs pick one compiled variant per call (no branches in the inner loop):
+// The law (linear or Hertz-Mindlin, LawParams::model) and the scene's needs pick one compiled
+// variant per call (no branches in the inner loop):
 //   friction  (mu > 0): tangential springs, torques, rotation; off: normal force only;
-//   damping   (gamma_n or gamma_t > 0): dashpot terms; off: springs only;
+//   damping   (gamma_n or gamma_t > 0; Hertz-Mindlin: restitution < 1): dashpots; off: springs only;
 //   record    (output step): each touching pair's force is kept for the analysis;
 //   probe     (a stress servo's reading): the exact stress (and stiffness) sums of StressProbe.
 // Variants give the same numbers as the general kernel with those terms set to zero.
@@ -69,7 +70,7 @@ struct KernelChoice {
   bool friction = true, damping = true;
   static KernelChoice general() { return {true, true}; }
   static KernelChoice for_scene(const contact::LawParams& p) {
-    return {p.mu > 0.0, p.gamma_n > 0.0 || p.gamma_t > 0.0};
+    return {p.mu > 0.0, p.damped()};
   }
 };
 

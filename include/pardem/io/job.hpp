@@ -60,7 +60,8 @@ struct Job {
   } box;
 
   struct Contact {
-    contact::LawParams law;       // kn, kt, gamma_n, gamma_t, mu: the law's own struct, used as read
+    contact::LawParams law;       // the model, its parameters and mu: the law's own struct, used as read
+    double impact_speed = 0.0;    // Hertz-Mindlin: the largest expected impact speed (sets tc and dt)
     bool general_kernel = false;  // kernel = "general": every term; "auto": the variant the scene needs
   } contact;
 

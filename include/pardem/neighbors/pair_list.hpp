@@ -22,13 +22,21 @@ struct PairList {
   std::vector<Index> lo, hi;        // particle indices, key[lo] < key[hi]
   std::vector<Vec3> xi;             // tangential spring, oriented lo -> hi
   std::vector<std::uint8_t> state;  // ContactState bits of the last evaluation
+  // Rolling and torsion springs, only with rolling resistance (`rolling`; empty otherwise).
+  bool rolling = false;
+  std::vector<Vec3> xr;
+  std::vector<double> xo;
   size_t size() const { return lo.size(); }
-  size_t bytes() const { return bytes_of(lo) + bytes_of(hi) + bytes_of(xi) + bytes_of(state); }
+  size_t bytes() const {
+    return bytes_of(lo) + bytes_of(hi) + bytes_of(xi) + bytes_of(state) + bytes_of(xr) + bytes_of(xo);
+  }
   void clear() {
     lo.clear();
     hi.clear();
     xi.clear();
     state.clear();
+    xr.clear();
+    xo.clear();
   }
 };
 

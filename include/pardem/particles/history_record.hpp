@@ -15,6 +15,8 @@ enum ContactState : std::uint8_t { kTouching = 1u, kSliding = 2u };
 struct HistoryRecord {
   GlobalId a = 0, b = 0;  // a < b
   Vec3 xi = Vec3::Zero();
+  Vec3 xr = Vec3::Zero();  // rolling spring (zero without rolling resistance; no orientation)
+  double xo = 0.0;         // torsion spring
   std::uint8_t state = 0;
 };
 

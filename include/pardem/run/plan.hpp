@@ -33,6 +33,7 @@ struct Derived {
   contact::PairTiming tangential_smallest;
   double tc_min = 0, dt = 0, dt_bound = 0;
   double m_min = 0;
+  double largest_overlap = 0;  // Hertz-Mindlin: delta_max / r_min of the smallest pair's design impact
   KernelChoice kernel;
 };
 
