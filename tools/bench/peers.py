@@ -16,7 +16,10 @@ One invocation
 Timings are each code's own step-loop timer: pardem-mpi's "done: N steps in X s wall" and
 LAMMPS/LIGGGHTS's "Loop time of X on P procs for S steps". Set-up and file reading are excluded.
 
-How each peer's parameters map to pardem-mpi's (and what cannot be mapped): tools/bench/README.md.
+How each peer's parameters map to pardem-mpi's (and what cannot be mapped): tools/bench/README.md;
+the base job's contact law (linear, Hertz-Mindlin, rolling resistance) in each peer's syntax:
+peers_laws.py (a peer that cannot run it is left out with the reason); two-sphere check of the
+mapping: peers_law_check.py.
 Run with /usr/bin/python3 (Debian's, which has h5py); --help lists the options.
 """
 from __future__ import annotations
@@ -102,9 +105,22 @@ def drop_unavailable(codes: list[Code], notes: list[str]) -> list[Code]:
     return kept
 
 
-def prepare_inputs(args, codes: list[Code], pardem_bin: Path, env: dict) -> tuple[Scene, dict, Path]:
+def drop_unsupported(codes: list[Code], scene: Scene, notes: list[str]) -> list[Code]:
+    """A peer that cannot run the base job's contact law is reported with the reason, not run."""
+    kept = []
+    for code in codes:
+        why = code.supports(scene)
+        if why:
+            notes.append(f"{code.name}: not run: {why}")
+            log(f"{code.name}: not run: {why}")
+        else:
+            kept.append(code)
+    return kept
+
+
+def prepare_inputs(args, codes: list[Code], scene: Scene, pardem_bin: Path,
+                   env: dict) -> tuple[dict, Path]:
     """Steps 1-4: the packing, the common starting state, every code's input."""
-    scene = load_scene(args.job.resolve(), args.n, args.steps)
     meta = prepare_packing(scene, args, pardem_bin, env)
     box, rows = read_particles(Path(meta["csv"]))
     if len(rows) != args.n:
@@ -119,7 +135,7 @@ def prepare_inputs(args, codes: list[Code], pardem_bin: Path, env: dict) -> tupl
         code.setup(scene, bench_dir)
     log(f"scene: N = {scene.n}, S = {scene.steps}, dt = {scene.dt!r}, v0 = {scene.v0:.6f}, "
         f"{scene.lz_path()}; inputs in {bench_dir}")
-    return scene, meta, bench_dir
+    return meta, bench_dir
 
 
 def build_report(args, argv, scene: Scene, meta: dict, bench_dir: Path, codes: list[Code],
@@ -140,7 +156,7 @@ def build_report(args, argv, scene: Scene, meta: dict, bench_dir: Path, codes: l
         "repeats": args.repeats, "ranks": args.ranks,
         "summary": summary, "ratios": ratios(summary, codes, args.ranks),
         "physics": physics_check(records, codes, args.ranks),
-        "scene_notes": scene_notes(scene, meta), "notes": notes, "runs": records,
+        "scene_notes": scene_notes(scene, meta, codes), "notes": notes, "runs": records,
     }
 
 
@@ -164,8 +180,9 @@ def main(argv=None) -> int:
     machine = machine_info()  # before the runs: the load average is the machine's, not ours
     pardem_bin = snapshot_binary(args.pardem_bin.resolve(), args.work)
     notes: list[str] = []
-    codes = drop_unavailable(make_codes(args.codes, pardem_bin), notes)
-    scene, meta, bench_dir = prepare_inputs(args, codes, pardem_bin, env)
+    scene = load_scene(args.job.resolve(), args.n, args.steps)
+    codes = drop_unsupported(drop_unavailable(make_codes(args.codes, pardem_bin), notes), scene, notes)
+    meta, bench_dir = prepare_inputs(args, codes, scene, pardem_bin, env)
     records = run_all(codes, scene, args, bench_dir, env)
     report = build_report(args, argv, scene, meta, bench_dir, codes, records, machine, pardem_bin,
                           notes)

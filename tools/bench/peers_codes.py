@@ -10,6 +10,7 @@ from pathlib import Path
 
 from bench_common import die, log, run, tail
 from peers_inputs import lammps_input
+from peers_laws import law_label, unsupported
 from peers_scene import Scene
 
 ALL_CODES = ("pardem", "lammps", "lammps-granular", "liggghts")
@@ -30,6 +31,10 @@ class Code:
 
     def available(self) -> str:
         """'' if the code can run, else why not."""
+        return ""
+
+    def supports(self, scene: Scene) -> str:
+        """'' if the code can run the base job's contact law, else why not (peers_laws)."""
         return ""
 
     def setup(self, scene: Scene, bench_dir: Path) -> None:
@@ -77,7 +82,8 @@ def pardem_final_state(h5: Path, axis: int) -> dict:
         p_contact = f["pressure"] - (kin[:, 0, 0] + kin[:, 1, 1] + kin[:, 2, 2]) / 3.0
         return {"L": float(f["box"][-1][axis]), "pressure0": float(p_contact[0]),
                 "pressure": float(p_contact[-1]), "contacts": int(f["contacts"][-1]),
-                "e_kin": float(f["e_kin"][-1])}
+                "e_kin": float(f["e_kin"][-1]), "p_steps": [int(x) for x in f["step"]],
+                "p_rows": [float(x) for x in p_contact]}
     except Exception as exc:  # the timing stands without it
         return {"note": f"no final state ({exc})"}
 
@@ -88,7 +94,11 @@ class Lammps(Code):
     def available(self):
         return "" if shutil.which(self.exe) else f"'{self.exe}' not found in PATH"
 
+    def supports(self, scene):
+        return unsupported(scene, self.flavor)
+
     def setup(self, scene, bench_dir):
+        self.label = law_label(self.flavor, scene)  # the pair style that runs the job's law
         (bench_dir / f"in.{self.name}").write_text(lammps_input(scene, self.flavor))
 
     def command(self, ranks, run_dir):
@@ -154,7 +164,8 @@ def thermo_final_state(log_text: str, axis: int) -> dict:
     try:
         return {"L": float(last["l" + "xyz"[axis]]), "pressure0": float(first["pv"]),
                 "pressure": float(last["pv"]), "contacts": int(round(float(last["contacts"]))),
-                "e_kin": float(last["kineng"])}
+                "e_kin": float(last["kineng"]), "p_steps": [int(r["step"]) for r in rows],
+                "p_rows": [float(r["pv"]) for r in rows]}
     except (KeyError, ValueError) as exc:
         return {"note": f"thermo row unreadable ({exc})"}
 

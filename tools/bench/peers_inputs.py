@@ -7,6 +7,7 @@ import re
 from pathlib import Path
 
 from bench_common import die, log, run, tail, toml_table
+from peers_laws import pair_lines
 from peers_scene import Scene
 
 THERMO_EVERY = 1000  # steps between analysis rows, the same for every code (pardem: output.every)
@@ -90,39 +91,6 @@ def write_lammps_data(scene: Scene, rows: list[list[str]], path: Path) -> None:
     lines += ["", "Velocities", ""]
     lines += [f"{int(r[0]) + 1} {' '.join(r[5:11])}" for r in rows]
     path.write_text("\n".join(lines) + "\n")
-
-
-def pair_lines(scene: Scene, flavor: str) -> list[str]:
-    """The contact law in each code's syntax (README: 'Parameter mapping')."""
-    c = scene.contact
-    kn, kt = float(c["kn"]), float(c.get("kt", 0.0))
-    gn, gt, mu = float(c.get("gamma_n", 0.0)), float(c.get("gamma_t", 0.0)), float(c.get("mu", 0.0))
-    meff = scene.m_eff_mean()
-    if flavor == "lammps":
-        # gran/hooke/history's dampings are mass-scaled (force = m_eff gamma v): exact for the mean
-        # pair only. dampflag 1 = tangential damping on.
-        return [f"# gamma_n, gamma_t = pardem-mpi's {gn:g}, {gt:g} divided by m_eff = {meff:.6g} "
-                "(the mean pair, r = radius_mean)",
-                f"pair_style gran/hooke/history {kn!r} {kt!r} {gn / meff!r} {gt / meff!r} {mu!r} 1",
-                "pair_coeff * *"]
-    if flavor == "lammps-granular":
-        # pair granular: 'damping velocity' = absolute normal damping eta_n; the tangential one is
-        # x_gamma_t * eta_n. Exact for every pair.
-        xgt = gt / gn if gn > 0 else 0.0
-        return ["pair_style granular",
-                f"pair_coeff * * hooke {kn!r} {gn!r} tangential linear_history {kt!r} {xgt!r} "
-                f"{mu!r} damping velocity"]
-    if flavor == "liggghts":
-        # hooke/stiffness with absolute_damping on: force = gamma v, as pardem-mpi's (exact).
-        return [f"fix m1 all property/global kn peratomtypepair 1 {kn!r}",
-                f"fix m2 all property/global kt peratomtypepair 1 {kt!r}",
-                f"fix m3 all property/global gamman_abs peratomtypepair 1 {gn!r}",
-                f"fix m4 all property/global gammat_abs peratomtypepair 1 {gt!r}",
-                f"fix m5 all property/global coefficientFriction peratomtypepair 1 {mu!r}",
-                "pair_style gran model hooke/stiffness tangential history absolute_damping on "
-                "tangential_damping on",
-                "pair_coeff * *"]
-    raise ValueError(flavor)
 
 
 def lammps_input(scene: Scene, flavor: str) -> str:

@@ -15,6 +15,7 @@ from pathlib import Path
 from bench_common import REPO
 from peers_codes import Code
 from peers_inputs import THERMO_EVERY
+from peers_laws import law_notes
 from peers_scene import Scene
 
 
@@ -66,10 +67,24 @@ def physics_check(records: list[dict], codes: list[Code], ranks_list: list[int])
             if ref and c.name != "pardem":
                 q = ref["physics"]
                 p["dL_rel"] = p["L"] / q["L"] - 1.0
+                p["dp0_rel"] = p["pressure0"] / q["pressure0"] - 1.0
                 p["dp_rel"] = p["pressure"] / q["pressure"] - 1.0
                 p["dcontacts_rel"] = p["contacts"] / q["contacts"] - 1.0
+                p.update(row_pressures(p, q))
             rows.append({"code": c.name, "ranks": ranks, **p})
     return rows
+
+
+def row_pressures(p: dict, q: dict) -> dict:
+    """The largest relative difference of the contact pressure over the analysis rows (every
+    THERMO_EVERY steps, step 0 included) that both runs have, and at which step."""
+    ours = dict(zip(q.get("p_steps", []), q.get("p_rows", [])))
+    diffs = [(abs(pr / ours[st] - 1.0), st) for st, pr in zip(p.get("p_steps", []), p.get("p_rows", []))
+             if st in ours and ours[st] != 0.0]
+    if not diffs:
+        return {}
+    worst = max(diffs)
+    return {"dp_max_rel": worst[0], "dp_max_step": worst[1], "p_rows_compared": len(diffs)}
 
 
 def machine_info() -> dict:
@@ -124,16 +139,21 @@ def markdown(report: dict) -> str:
     L += [f"| {r['ranks']} | {r['peer']} | {fmt(r['ratio'], '.2f')} |" for r in report["ratios"]]
     ax = "xyz"[sc["axis"]]
     L += ["", f"Same scene? State after the last step (first run of each): box length L{ax}, "
-          "contact (virial) pressure (p0: at step 0, the same packing in every code), contacts, "
+          "contact (virial) pressure (p0: at step 0, the same packing in every code; the largest "
+          f"difference to pardem-mpi's over the analysis rows every {THERMO_EVERY} steps), contacts, "
           "translational kinetic energy, neighbor-list builds; relative difference to pardem-mpi "
           "in brackets.", "",
-          f"| code | ranks | L{ax} | p0 | pressure | contacts | E_kin | rebuilds |",
-          "|---|---:|---:|---:|---:|---:|---:|---:|"]
+          f"| code | ranks | L{ax} | p0 | pressure | max abs dp/p over the rows (step) | contacts | "
+          "E_kin | rebuilds |",
+          "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in report["physics"]:
         def rel(key):
             return f" ({r[key]:+.2e})" if key in r else ""
-        cells = [r["code"], r["ranks"], f"{r['L']:.10g}{rel('dL_rel')}", f"{r['pressure0']:.6g}",
-                 f"{r['pressure']:.6g}{rel('dp_rel')}", f"{r['contacts']}{rel('dcontacts_rel')}",
+        cells = [r["code"], r["ranks"], f"{r['L']:.10g}{rel('dL_rel')}",
+                 f"{r['pressure0']:.6g}{rel('dp0_rel')}",
+                 f"{r['pressure']:.6g}{rel('dp_rel')}",
+                 f"{r['dp_max_rel']:.2e} ({r['dp_max_step']}; {r['p_rows_compared']} rows)"
+                 if "dp_max_rel" in r else "-", f"{r['contacts']}{rel('dcontacts_rel')}",
                  f"{r['e_kin']:.4g}", r.get("rebuilds", "-")]
         L.append("| " + " | ".join(str(x) for x in cells) + " |")
     L += ["", "## Scene", ""] + [f"- {s}" for s in report["scene_notes"]]
@@ -141,24 +161,16 @@ def markdown(report: dict) -> str:
     return "\n".join(L) + "\n"
 
 
-def scene_notes(scene: Scene, meta: dict) -> list[str]:
-    c, d = scene.contact, scene.damping
-    meff = scene.m_eff_mean()
+def scene_notes(scene: Scene, meta: dict, codes: list[Code]) -> list[str]:
+    d = scene.damping
+    flavors = [getattr(c, "flavor", c.name) for c in codes]
     return [
         f"packing: {scene.n} spheres, box {' x '.join(f'{x:.6g}' for x in scene.box)}, volume "
         f"fraction v0 = {scene.v0:.6f}; prepared by `{meta['command']}` ({meta['relax']})",
-        f"contacts: kn = {c['kn']}, kt = {c.get('kt', 0)}, gamma_n = {c.get('gamma_n', 0)}, "
-        f"gamma_t = {c.get('gamma_t', 0)} (force = -gamma v), mu = {c.get('mu', 0)}; density "
-        f"{scene.density}",
+        *law_notes(scene, flavors),
         f"background damping: translational {d.get('translational', 0)} (all codes: fix viscous), "
         f"rotational {d.get('rotational', 0)} (pardem-mpi only: LAMMPS 2021 and LIGGGHTS 3.8 have "
         "no per-particle rotational viscous fix)",
-        f"LAMMPS gran/hooke/history: its dampings are mass-scaled (force = m_eff gamma v): gamma_n, "
-        f"gamma_t = {float(c.get('gamma_n', 0)) / meff:.6g}, {float(c.get('gamma_t', 0)) / meff:.6g} "
-        f"= pardem-mpi's / m_eff, m_eff = {meff:.6g} of two spheres of radius "
-        f"{scene.job['particles'].get('radius_mean', 1.0)}: exact for that pair only. LIGGGHTS "
-        "hooke/stiffness (absolute_damping on) and LAMMPS pair granular (damping velocity) take "
-        "pardem-mpi's values as they are.",
         f"time step dt = {scene.dt!r} (pardem-mpi's tc_min / 50 of the packing), S = {scene.steps} "
         f"steps = {scene.steps * scene.dt:.6g} time units, tau = 0 -> "
         f"{scene.steps * scene.dt / scene.period:.6g} of the period T = {scene.period:g}",

@@ -51,6 +51,29 @@ class Scene:
     def period(self) -> float:
         return float(self.deform["period"])
 
+    @property
+    def law(self) -> str:
+        """pardem-mpi's contact law: "linear" (the default) or "hertz_mindlin"."""
+        return str(self.contact.get("model", "linear"))
+
+    def resistance(self, kind: str) -> dict | None:
+        """Rolling (kind "rolling") or torsion ("torsion") resistance of the base job: k, gamma, mu
+        (docs/physics.md, "Rolling and torsion resistance"), or None when the job has none."""
+        c = self.contact
+        if f"{kind}_stiffness" not in c:
+            return None
+        return {"k": float(c[f"{kind}_stiffness"]), "gamma": float(c.get(f"{kind}_damping", 0.0)),
+                "mu": float(c.get(f"{kind}_friction", 0.0))}
+
+    def hertz(self) -> dict:
+        """The Hertz-Mindlin material (docs/physics.md, "Hertz-Mindlin"): E, nu, e and the derived
+        E* = E / (2 (1 - nu^2)), G* = E / (4 (2 - nu) (1 + nu)), beta = ln e / sqrt(ln^2 e + pi^2)."""
+        c = self.contact
+        E, nu, e = float(c["youngs_modulus"]), float(c["poisson_ratio"]), float(c["restitution"])
+        return {"E": E, "nu": nu, "e": e, "e_star": E / (2.0 * (1.0 - nu * nu)),
+                "g_star": E / (4.0 * (2.0 - nu) * (1.0 + nu)),
+                "beta": math.log(e) / math.sqrt(math.log(e) ** 2 + math.pi ** 2)}
+
     def m_eff_mean(self) -> float:
         """Reduced mass of the mean pair (both radii = radius_mean): LAMMPS's and LIGGGHTS's
         mass-scaled dampings are set so that they equal pardem-mpi's for this pair."""
@@ -79,6 +102,14 @@ def load_scene(job_path: Path, n: int, steps: int) -> Scene:
             "supported here)")
     scene = Scene(job_text=text, job=job, n=n, steps=steps, deform=d)
     scene.axis = loaded[0]
+    need = {"linear": ["kn"],
+            "hertz_mindlin": ["youngs_modulus", "poisson_ratio", "restitution"]}.get(scene.law)
+    if need is None:
+        die(f"{job_path}: contact.model = \"{scene.law}\" is not known to the peers' inputs "
+            "(linear, hertz_mindlin)")
+    missing = [k for k in need if k not in scene.contact]
+    if missing:
+        die(f"{job_path}: contact.model = \"{scene.law}\" needs {', '.join(missing)} in [contact]")
     return scene
 
 
