@@ -1,17 +1,16 @@
 """tools/bench/peers_laws.py, the contact laws of the peer benchmark: the inverse of LAMMPS's tsuji
-polynomial, the mappings and refusals, and (when lmp and liggghts are installed) two spheres in
-each peer against pardem-mpi's formulas (tools/bench/peers_law_check.py). (ctest tools_peers_laws)
-By hand: /usr/bin/python3 -m pytest tests/tools/test_peers_laws.py"""
+polynomial, the mappings and refusals, and two spheres in each peer (lmp and liggghts, installed by
+tools/install-deps) against pardem-mpi's formulas (tools/bench/peers_law_check.py). ctest
+tools_peers_laws puts tools/bench on PYTHONPATH; by hand:
+PYTHONPATH=tools/bench /usr/bin/python3 -m pytest tests/tools/test_peers_laws.py"""
 import math
 import os
 import shutil
-import sys
 from pathlib import Path
 
 import pytest
 
 SOURCE = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(SOURCE / "tools" / "bench"))
 
 import peers_law_check  # noqa: E402
 from peers_laws import hertz_lammps, pair_lines, tsuji_alpha, tsuji_input, unsupported  # noqa: E402

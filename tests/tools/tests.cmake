@@ -32,7 +32,7 @@ endforeach()
 # The peer benchmark's contact laws (tools/bench/peers_laws.py): the mappings, the refusals, and two
 # spheres in LAMMPS and LIGGGHTS (installed by tools/install-deps) against pardem-mpi's formulas.
 add_test(NAME tools_peers_laws COMMAND ${_pytest} ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_peers_laws.py)
-set_tests_properties(tools_peers_laws PROPERTIES TIMEOUT 120)
+set_tests_properties(tools_peers_laws PROPERTIES TIMEOUT 120 ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/tools/bench")
 # tools/pyproject.toml: the package installs with pip into a fresh venv (Debian's packages, no
 # network) and its commands work outside the checkout's tools/; one copy of the batch template;
 # the scripts in tools/ are thin wrappers.
