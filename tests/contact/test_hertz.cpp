@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "../support/scenes.hpp"
+#include "../support/collision.hpp"
 
 using namespace pardem;
 
@@ -23,44 +23,8 @@ std::string body(double dt, double e, double v, double mu) {
   return s.str();
 }
 
-struct Collision {
-  double tc = 0;
-  Vec3 dv_before, dv_after;
-  Vec3 dw_after;
-};
-
-// Steps until the pair has touched and separated again (the contact time from the interpolated
-// zero crossings of the overlap).
-Collision collide(Simulation& sim, double a0, double a1) {
-  Collision c;
-  const Box box = sim.box();
-  auto overlap = [&](const ParticleState& p0, const ParticleState& p1) {
-    return a0 + a1 - box.separation(p0.pos, p1.pos).norm();
-  };
-  ParticleState p0 = test::state_of(sim, 0), p1 = test::state_of(sim, 1);
-  c.dv_before = p0.v - p1.v;
-  double prev = overlap(p0, p1), t_in = -1, t_prev = sim.time();
-  for (int k = 0; k < 2000000; ++k) {
-    sim.step(box.lengths(), false);
-    p0 = test::state_of(sim, 0);
-    p1 = test::state_of(sim, 1);
-    const double now = overlap(p0, p1), t = sim.time();
-    if (prev <= 0 && now > 0) t_in = t_prev + (t - t_prev) * (-prev) / (now - prev);
-    if (t_in >= 0 && prev > 0 && now <= 0) {
-      c.tc = t_prev + (t - t_prev) * prev / (prev - now) - t_in;
-      c.dv_after = p0.v - p1.v;
-      c.dw_after = a0 * p0.w + a1 * p1.w;
-      return c;
-    }
-    prev = now;
-    t_prev = t;
-  }
-  ADD_FAILURE() << "the particles never separated";
-  return c;
-}
-
 // The head-on collision of spheres a0, a1 at relative speed v.
-Collision head_on(const std::string& dir, double a0, double a1, double v, double e, double steps_per_tc) {
+test::Collision head_on(const std::string& dir, double a0, double a1, double v, double e, double steps_per_tc) {
   contact::LawParams law;
   law.model = contact::Model::HertzMindlin;
   law.hertz = {kE, kNu, e, kRho};
@@ -73,7 +37,7 @@ Collision head_on(const std::string& dir, double a0, double a1, double v, double
                                                   Vec3(-v / 2, 0, 0), Vec3(v / 2, 0, 0)),
                                     body(tc / steps_per_tc, e, v, 0.0)),
                  test::quiet_options());
-  return collide(sim, a0, a1);
+  return test::collide(sim, a0, a1);
 }
 
 // The dimensionless damped Hertz impact: with delta = delta0 x and t = T tau (T^2 = m* / (k
@@ -122,7 +86,7 @@ TEST_F(Hertz, ContactTimeFollowsTheClosedFormOverThreeDecadesOfSpeed) {
       const double m = mass(pr[0]) * mass(pr[1]) / (mass(pr[0]) + mass(pr[1])), R = pr[0] * pr[1] / (pr[0] + pr[1]);
       const double es = kE / (2 * (1 - kNu * kNu));
       const double closed = 2.8683 * std::pow(m * m / (R * es * es * v), 0.2);
-      const Collision c = head_on(dir_, pr[0], pr[1], v, 1.0, 2000.0);
+      const test::Collision c = head_on(dir_, pr[0], pr[1], v, 1.0, 2000.0);
       EXPECT_NEAR(c.tc / closed, 1.0, 2e-4) << "pair " << pr[0] << "," << pr[1] << " v " << v;
       EXPECT_NEAR(-c.dv_after[0] / c.dv_before[0], 1.0, 1e-6) << "v " << v;
       EXPECT_NEAR(c.dv_after[1], 0.0, 1e-15);
@@ -140,7 +104,7 @@ TEST_F(Hertz, RestitutionDoesNotDependOnTheImpactSpeed) {
     const double e_ode = restitution_of_the_equation(e_in);
     EXPECT_NEAR(e_ode, e_in, 1e-5);
     for (double v : {1e-3, 1e-2, 1e-1, 1.0}) {
-      const Collision c = head_on(dir_, 0.8, 1.2, v, e_in, 2000.0);
+      const test::Collision c = head_on(dir_, 0.8, 1.2, v, e_in, 2000.0);
       const double e = -c.dv_after[0] / c.dv_before[0];
       EXPECT_NEAR(e, e_ode, 1e-4) << "e_input " << e_in << " v " << v;
       if (getenv("PARDEM_TEST_VERBOSE")) printf("e_input %.2f v %g e %.6f equation %.6f\n", e_in, v, e, e_ode);
@@ -175,7 +139,7 @@ TEST_F(Hertz, SlidingObliqueImpactFollowsTheImpulseRatio) {
                                                       Vec3(-vn / 2, vt / 2, 0), Vec3(vn / 2, -vt / 2, 0)),
                                         body(tc / 4000.0, e_in, vn, mu)),
                      test::quiet_options());
-      const Collision c = collide(sim, 1, 1);
+      const test::Collision c = test::collide(sim, 1, 1);
       const Vec3 n(1, 0, 0);
       const Vec3 vct = c.dv_after + n.cross(c.dw_after);
       const double beta = -vct[1] / vt, e = -c.dv_after[0] / c.dv_before[0];

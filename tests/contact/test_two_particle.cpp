@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "../support/scenes.hpp"
+#include "../support/collision.hpp"
 
 using namespace pardem;
 
@@ -18,42 +18,6 @@ std::string body(double dt, double mu, double gamma_n, double gamma_t) {
   s << test::paper_law(mu, gamma_n, gamma_t) << "[time]\ndt = " << dt
     << "\n[neighbors]\nskin = 0.05\n[[phase]]\nname = \"run\"\nkind = \"relax\"\nduration = 100.0\n";
   return s.str();
-}
-
-struct Collision {
-  double tc = 0;             // contact duration, from the interpolated zero crossings of the overlap
-  Vec3 dv_before, dv_after;  // relative velocity v0 - v1
-  Vec3 dw_after;             // a0 w0 + a1 w1 after (for the contact-point velocity)
-};
-
-// Runs until the pair has touched and separated again.
-Collision collide(Simulation& sim, double a0, double a1) {
-  Collision c;
-  const Box box = sim.box();
-  auto overlap = [&](const ParticleState& p0, const ParticleState& p1) {
-    return a0 + a1 - box.separation(p0.pos, p1.pos).norm();
-  };
-  ParticleState p0 = test::state_of(sim, 0), p1 = test::state_of(sim, 1);
-  c.dv_before = p0.v - p1.v;
-  double prev = overlap(p0, p1), t_in = -1, t_prev = sim.time();
-  for (int k = 0; k < 1000000; ++k) {
-    sim.step(box.lengths(), false);
-    p0 = test::state_of(sim, 0);
-    p1 = test::state_of(sim, 1);
-    const double now = overlap(p0, p1);
-    const double t = sim.time();
-    if (prev <= 0 && now > 0) t_in = t_prev + (t - t_prev) * (-prev) / (now - prev);
-    if (t_in >= 0 && prev > 0 && now <= 0) {
-      c.tc = t_prev + (t - t_prev) * prev / (prev - now) - t_in;
-      c.dv_after = p0.v - p1.v;
-      c.dw_after = a0 * p0.w + a1 * p1.w;
-      return c;
-    }
-    prev = now;
-    t_prev = t;
-  }
-  ADD_FAILURE() << "the particles never separated";
-  return c;
 }
 
 class TwoParticle : public ::testing::Test {
@@ -82,7 +46,7 @@ TEST_F(TwoParticle, NormalImpactGivesAnalyticContactTimeAndRestitution) {
                                                       Vec3(speed / 2, 0, 0)),
                                         body(dt, 0.1, 100, 20)),
                      test::quiet_options());
-      const Collision c = collide(sim, pr[0], pr[1]);
+      const test::Collision c = test::collide(sim, pr[0], pr[1]);
       const double en = -c.dv_after[0] / c.dv_before[0];
       EXPECT_NEAR(c.tc / timing.tc, 1.0, 2e-4) << "pair " << pr[0] << "," << pr[1] << " v " << speed;
       EXPECT_NEAR(en, timing.e_n, 1e-5) << "pair " << pr[0] << "," << pr[1] << " v " << speed;
@@ -108,7 +72,7 @@ TEST_F(TwoParticle, ObliqueImpactReproducesTangentialRestitutionTable) {
                                                     Vec3(-vn / 2, vt / 2, 0), Vec3(vn / 2, -vt / 2, 0)),
                                       body(tc / 4000.0, 0.1, 100, 20)),
                    test::quiet_options());
-    const Collision c = collide(sim, 1, 1);
+    const test::Collision c = test::collide(sim, 1, 1);
     const Vec3 n(1, 0, 0);
     const Vec3 vct = c.dv_after + n.cross(c.dw_after);  // contact-point relative velocity
     const double beta = -vct[1] / vt;
@@ -130,7 +94,7 @@ TEST_F(TwoParticle, StickingLimitWithoutTangentialDamping) {
                                                   Vec3(-vn / 2, vt / 2, 0), Vec3(vn / 2, -vt / 2, 0)),
                                     body(tc / 4000.0, 10.0, 0, 0)),
                  test::quiet_options());
-  const Collision c = collide(sim, 1, 1);
+  const test::Collision c = test::collide(sim, 1, 1);
   const Vec3 vct = c.dv_after + Vec3(1, 0, 0).cross(c.dw_after);
   EXPECT_NEAR(-vct[1] / vt, -std::cos(M_PI * std::sqrt(3.5 * 0.2)), 2e-3);
   // No damping anywhere: kinetic energy (translation + rotation) is recovered.
@@ -162,7 +126,7 @@ TEST_F(TwoParticle, StickingRestitutionIsUnbiasedAtCoarseSteps) {
                                                       Vec3(-vn / 2, vt / 2, 0), Vec3(vn / 2, -vt / 2, 0)),
                                         body(dt, 10.0, 0, 0)),
                      test::quiet_options());
-      const Collision c = collide(sim, 1, 1);
+      const test::Collision c = test::collide(sim, 1, 1);
       const Vec3 vct = c.dv_after + Vec3(1, 0, 0).cross(c.dw_after);
       sum += -vct[1] / vt - exact;
     }

@@ -74,16 +74,7 @@ struct HertzMindlin {
     if constexpr (Friction) {
       return limit(c, q, spring(c, q));
     } else {
-      ContactOut o;
-      o.n = q.n;
-      o.fn = q.fn;
-      o.delta = q.delta;
-      o.f = q.fn * q.n;
-      o.ft = {0.0, 0.0, 0.0};
-      o.xi = c.xi;
-      o.ti = o.tj = o.ft;
-      o.sliding = true;
-      return o;
+      return frictionless_out(q, c);
     }
   }
 

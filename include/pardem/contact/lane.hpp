@@ -49,6 +49,20 @@ struct NormalPart {
   L3 n;             // unit normal from j to i
   double delta, fn;  // overlap, normal force
 };
+// A frictionless law's result from its normal part: no tangential force or torques, the spring as it
+// was, every contact sliding (shared by the laws' Friction = false variants).
+__attribute__((always_inline)) inline ContactOut frictionless_out(const NormalPart& q, const ContactIn& c) {
+  ContactOut o;
+  o.n = q.n;
+  o.fn = q.fn;
+  o.delta = q.delta;
+  o.f = q.fn * q.n;
+  o.ft = {0.0, 0.0, 0.0};
+  o.xi = c.xi;
+  o.ti = o.tj = o.ft;
+  o.sliding = true;
+  return o;
+}
 struct Rotation {
   L3 proj;       // the old spring projected into the tangent plane
   double scale;  // the factor that restores its length
