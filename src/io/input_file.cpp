@@ -62,15 +62,24 @@ LineReader::LineReader(const std::string& path, const char* what) : path_(path),
   }
 }
 
+LineReader::LineReader(const std::string& path, const char* what, std::int64_t from, std::int64_t lines_before)
+    : LineReader(path, what) {
+  if (from > 0 && fseeko(file_, static_cast<off_t>(from), SEEK_SET) != 0)
+    throw Error(path + ": cannot seek in the particle file: " + std::strerror(errno), kExitCheckpoint);
+  at_ = from;
+  number_ = lines_before;
+}
+
 LineReader::~LineReader() {
   if (file_) std::fclose(file_);
 }
 
 void LineReader::fail(const std::string& what) const {
-  throw Error(format("%s:%d: %s", path_.c_str(), number_, what.c_str()), kExitCheckpoint);
+  throw Error(format("%s:%lld: %s", path_.c_str(), static_cast<long long>(number_), what.c_str()), kExitCheckpoint);
 }
 
 bool LineReader::fill() {
+  at_ += static_cast<std::int64_t>(end_);
   begin_ = 0;
   end_ = std::fread(buffer_.data(), 1, buffer_.size(), file_);
   if (end_ == 0 && std::ferror(file_)) fail(std::string("cannot read the file: ") + std::strerror(errno));

@@ -1,4 +1,5 @@
-// LAMMPS data files, atom_style sphere (declared in pardem/io/particle_file.hpp).
+// LAMMPS data files, atom_style sphere (declared in pardem/io/particle_file.hpp): the reading of
+// lines (lammps_reader.hpp) and the writer. lammps_read.cpp runs the reader on the ranks.
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -10,31 +11,19 @@
 #include <set>
 #include <sstream>
 
+#include "lammps_reader.hpp"
 #include "pardem/core/error.hpp"
 #include "pardem/core/log.hpp"
-#include "pardem/io/input_file.hpp"
 #include "pardem/io/particle_file.hpp"
-#include "particle_ids.hpp"
 
 namespace pardem::io {
 
 namespace {
 
-[[noreturn]] void fail(const std::string& path, int line, const std::string& what) {
-  throw Error(format("%s:%d: %s", path.c_str(), line, what.c_str()), kExitCheckpoint);
-}
-
 std::string trim(const std::string& s) {
   const auto b = s.find_first_not_of(" \t\r\f\v");
   if (b == std::string::npos) return "";
   return s.substr(b, s.find_last_not_of(" \t\r\f\v") - b + 1);
-}
-
-std::vector<std::string> words_of(const std::string& s) {
-  std::vector<std::string> out;
-  std::istringstream ss(s);
-  for (std::string w; ss >> w;) out.push_back(w);
-  return out;
 }
 
 std::string join(const std::vector<std::string>& w, size_t from) {
@@ -56,289 +45,233 @@ bool to_int(const std::string& s, long long& v) {
   return !s.empty() && *end == '\0' && errno == 0;
 }
 
-enum class Section { Header, Atoms, Velocities, Skipped };
-
-struct Velocity {
-  GlobalId id;
-  Vec3 v, w;
-};
-
-[[noreturn]] void not_lammps(const std::string& path, int line, const std::vector<std::string>& w) {
+[[noreturn]] void not_lammps(const std::string& path, std::int64_t line, const std::vector<std::string>& w) {
   fail(path, line,
        "not a LAMMPS data file: expected a header line such as '20 atoms' after the title line, "
        "found '" +
            join(w, 0) + "'");
 }
 
-// One pass over the file, line by line (read_share calls it once or twice); finish() checks what
-// only the whole file can tell.
-class Reader {
- public:
-  Reader(const std::string& path, std::int64_t size, Keep keep, IdLines* ids)
-      : path_(path), size_(size), keep_(std::move(keep)), ids_(ids) {}
-
-  void line(int no, const std::string& text) {
-    line_ = no;
-    const auto hash = text.find('#');
-    const auto w = words_of(text.substr(0, hash));
-    if (w.empty()) return;
-    const std::string name = join(w, 0);
-    static const std::set<std::string> sections{"Atoms",  "Velocities", "Masses", "Ellipsoids", "Lines",    "Triangles",
-                                                "Bodies", "Bonds",      "Angles", "Dihedrals",  "Impropers"};
-    if (sections.count(name) || (w.size() == 2 && w[1] == "Coeffs")) {
-      section(name, hash == std::string::npos ? "" : trim(text.substr(hash + 1)));
-      return;
-    }
-    // Where data lines are numbers anyway, a word is a misspelt section (or no LAMMPS file at
-    // all); in Atoms and Velocities it is data with a wrong id.
-    if (std::isalpha(static_cast<unsigned char>(w[0][0])) &&
-        (section_ == Section::Header || section_ == Section::Skipped)) {
-      if (seen_.empty()) not_lammps(path_, line_, w);  // e.g. a CSV header
-      fail("unknown section '" + name + "'");
-    }
-    switch (section_) {
-      case Section::Header:
-        return header(w);
-      case Section::Atoms:
-        return atom(w);
-      case Section::Velocities:
-        return velocity(w);
-      case Section::Skipped:
-        return;
-    }
-  }
-
-  ParticleSet finish() {
-    if (section_ == Section::Header) check_header();
-    IdLines::Repeat twice;
-    if (ids_ && ids_->sort_and_find_repeat(twice))
-      fail(twice.line, format("id %u appears twice (first on line %d)", twice.id, twice.first));
-    if (!atoms_line_) fail("no Atoms section");
-    if (set_.total != atoms_)
-      fail(atoms_line_, format("the Atoms section has %lld atoms, the header (line %d) declares %lld",
-                               static_cast<long long>(set_.total), seen_["atoms"], atoms_));
-    if (set_.total == 0) fail(atoms_line_, "no particles");
-    if (velocities_line_ && velocities_read_ != set_.total)
-      fail(velocities_line_, format("the Velocities section has %lld lines for %lld atoms (header line %d): one per "
-                                    "atom is needed",
-                                    velocities_read_, atoms_, seen_["atoms"]));
-    if (ids_) check_velocity_ids();
-    std::vector<std::pair<GlobalId, size_t>> kept(set_.particles.size());  // id -> index in set_
-    for (size_t k = 0; k < kept.size(); ++k) kept[k] = {set_.particles[k].id, k};
-    std::sort(kept.begin(), kept.end());
-    for (const auto& v : velocities_) {
-      const auto it = std::lower_bound(kept.begin(), kept.end(), std::make_pair(v.id, size_t{0}));
-      if (it == kept.end() || it->first != v.id) throw Error(path_ + ": internal: a velocity without its atom");
-      set_.particles[it->second].v = v.v;
-      set_.particles[it->second].w = v.w;
-    }
-    set_.box = hi_ - lo_;
-    return std::move(set_);
-  }
-
- private:
-  [[noreturn]] void fail(const std::string& what) const { io::fail(path_, line_, what); }
-  [[noreturn]] void fail(int line, const std::string& what) const { io::fail(path_, line, what); }
-
-  // One velocity per atom (the counts agree): refuses the first line, in file order, of a
-  // velocity for an id that is no atom's, or of a second velocity for an id.
-  void check_velocity_ids() {
-    velocity_ids_.sort();
-    int line = 0;
-    std::string what;
-    velocity_ids_.each_id([&](GlobalId id, int first, int second) {
-      if (!ids_->contains(id) && (line == 0 || first < line)) {
-        line = first;
-        what = format("velocity for id %u, which is not in the Atoms section", id);
-      } else if (ids_->contains(id) && second > 0 && (line == 0 || second < line)) {
-        line = second;
-        what = format("second velocity for id %u (first on line %d)", id, first);
-      }
-    });
-    if (line > 0) fail(line, what);
-  }
-
-  void section(const std::string& name, const std::string& comment) {
-    if (section_ == Section::Header) check_header();
-    if (name == "Atoms") {
-      if (!comment.empty() && comment != "sphere")
-        fail("the Atoms section is for atom_style '" + comment + "'; only atom_style sphere is supported");
-      if (atoms_line_) fail(format("a second Atoms section (the first is on line %d)", atoms_line_));
-      atoms_line_ = line_;
-      section_ = Section::Atoms;
-    } else if (name == "Velocities") {
-      if (velocities_line_) fail(format("a second Velocities section (the first is on line %d)", velocities_line_));
-      velocities_line_ = line_;
-      section_ = Section::Velocities;
-    } else if (name == "Masses") {
-      // As in LAMMPS: a sphere's mass comes from its diameter and density.
-      fail("a Masses section: atom_style sphere has no per-type masses (a file of another atom_style?)");
-    } else if (name.size() > 7 && name.compare(name.size() - 7, 7, " Coeffs") == 0) {
-      section_ = Section::Skipped;  // force-field parameters: pardem-mpi has its own contact law
-    } else {
-      fail("section '" + name +
-           "' is not supported (atom_style sphere files have Atoms, Velocities and ... "
-           "Coeffs sections)");
-    }
-  }
-
-  // One header line: numbers followed by a keyword ("20 atoms", "0 10 xlo xhi").
-  void header(const std::vector<std::string>& w) {
-    size_t k = 0;
-    for (double d; k < w.size() && to_double(w[k], d);) ++k;
-    const std::string key = join(w, k);
-    static const std::map<std::string, int> arity{{"atoms", 1},
-                                                  {"atom types", 1},
-                                                  {"bonds", 1},
-                                                  {"angles", 1},
-                                                  {"dihedrals", 1},
-                                                  {"impropers", 1},
-                                                  {"ellipsoids", 1},
-                                                  {"lines", 1},
-                                                  {"triangles", 1},
-                                                  {"bodies", 1},
-                                                  {"bond types", 1},
-                                                  {"angle types", 1},
-                                                  {"dihedral types", 1},
-                                                  {"improper types", 1},
-                                                  {"xlo xhi", 2},
-                                                  {"ylo yhi", 2},
-                                                  {"zlo zhi", 2},
-                                                  {"xy xz yz", 3},
-                                                  {"extra bond per atom", 1},
-                                                  {"extra angle per atom", 1},
-                                                  {"extra dihedral per atom", 1},
-                                                  {"extra improper per atom", 1},
-                                                  {"extra special per atom", 1}};
-    const auto it = arity.find(key);
-    if (it == arity.end()) {
-      if (seen_.empty()) not_lammps(path_, line_, w);
-      fail("unknown header line '" + join(w, 0) + "'");
-    }
-    if (k != static_cast<size_t>(it->second))
-      fail(format("'%s' needs %d number(s) before it, found %zu", key.c_str(), it->second, k));
-    if (!seen_.emplace(key, line_).second)
-      fail(format("'%s' is given twice (first on line %d)", key.c_str(), seen_[key]));
-    if (it->second == 1) return count(key, w[0]);
-    double a, b, c = 0;
-    to_double(w[0], a);
-    to_double(w[1], b);
-    if (key == "xy xz yz") {
-      to_double(w[2], c);
-      if (a != 0 || b != 0 || c != 0) fail("triclinic boxes are not supported (xy xz yz must be 0)");
-      return;
-    }
-    const std::string lo = key.substr(0, 3), hi = key.substr(4);
-    if (!(b > a)) fail(format("%s: %s must be greater than %s", key.c_str(), hi.c_str(), lo.c_str()));
-    lo_[key[0] - 'x'] = a;
-    hi_[key[0] - 'x'] = b;
-  }
-
-  void count(const std::string& key, const std::string& value) {
-    long long n;
-    if (!to_int(value, n) || n < 0) fail("'" + key + "': '" + value + "' is not a non-negative integer");
-    if (key == "atoms") atoms_ = n;
-    if (key == "atom types") types_ = n;
-    // Silently dropping bonds or body data would run another system than the one in the file.
-    for (const char* u : {"bonds", "angles", "dihedrals", "impropers", "ellipsoids", "lines", "triangles", "bodies"})
-      if (key == u && n != 0)
-        fail(format("%lld %s: %s are not supported (pardem-mpi reads atom_style sphere particles only)", n, u, u));
-  }
-
-  // At the end of the header: everything needed must have been given.
-  void check_header() const {
-    for (const char* need : {"atoms", "atom types", "xlo xhi", "ylo yhi", "zlo zhi"})
-      if (!seen_.count(need))
-        fail(std::string("the header has no '") + need + "' line" +
-             (seen_.empty() ? " (not a LAMMPS data file?)" : ""));
-    if (types_ < 1) fail(seen_.at("atom types"), "'atom types' must be at least 1");
-    // Before any atom is read: the shortest atom line is "1 1 1 1 0 0 0\n".
-    constexpr long long kShortestAtom = 14;
-    if (atoms_ > size_ / kShortestAtom)
-      fail(seen_.at("atoms"), format("%lld atoms need at least %lld bytes each, the file has %lld bytes: it is not "
-                                     "what its header says (truncated?)",
-                                     atoms_, kShortestAtom, static_cast<long long>(size_)));
-  }
-
-  void atom(const std::vector<std::string>& w) {
-    if (w.size() != 7 && w.size() != 10)
-      fail(
-          format("%zu columns; atom_style sphere has 7 (id type diameter density x y z) or 10 (with image "
-                 "flags ix iy iz)",
-                 w.size()));
-    if (set_.total == atoms_)
-      fail(format("more atoms than the header (line %d) declares (%lld)", seen_["atoms"], atoms_));
-    ParticleRecord r;
-    r.id = id(w);
-    const long long type = integer(w, 1, "type");
-    if (type < 1 || type > types_)
-      fail(format("column 'type': %lld is not in 1..%lld (the header's atom types)", type, types_));
-    const double diameter = number(w, 2, "diameter");
-    if (!(diameter > 0)) fail("column 'diameter': '" + w[2] + "' must be > 0");
-    r.radius = diameter / 2;
-    r.density = number(w, 3, "density");
-    if (!(r.density > 0)) fail("column 'density': '" + w[3] + "' must be > 0");
-    r.x = Vec3(number(w, 4, "x"), number(w, 5, "y"), number(w, 6, "z")) - lo_;
-    for (size_t k = 7; k < w.size(); ++k) integer(w, k, k == 7 ? "ix" : k == 8 ? "iy" : "iz");  // checked, unused
-    ++set_.total;
-    if (ids_) ids_->add(r.id, line_);
-    if (keep_(r.id)) set_.particles.push_back(r);
-  }
-
-  // Matched by id in finish(): the section may come before Atoms.
-  void velocity(const std::vector<std::string>& w) {
-    if (w.size() != 7)
-      fail(format("%zu columns; atom_style sphere velocities have 7 (id vx vy vz wx wy wz)", w.size()));
-    const Velocity v{id(w), Vec3(number(w, 1, "vx"), number(w, 2, "vy"), number(w, 3, "vz")),
-                     Vec3(number(w, 4, "wx"), number(w, 5, "wy"), number(w, 6, "wz"))};
-    ++velocities_read_;
-    if (ids_) velocity_ids_.add(v.id, line_);
-    if (keep_(v.id)) velocities_.push_back(v);
-  }
-
-  double number(const std::vector<std::string>& w, size_t k, const char* col) const {
-    double v;
-    if (!to_double(w[k], v)) fail(format("column '%s': '%s' is not a number", col, w[k].c_str()));
-    return v;
-  }
-  long long integer(const std::vector<std::string>& w, size_t k, const char* col) const {
-    long long v;
-    if (!to_int(w[k], v)) fail(format("column '%s': '%s' is not an integer", col, w[k].c_str()));
-    return v;
-  }
-  GlobalId id(const std::vector<std::string>& w) const {
-    const long long v = integer(w, 0, "id");
-    if (v < 1 || v > 4294967295LL) fail(format("column 'id': %lld is out of range (LAMMPS ids are 1..4294967295)", v));
-    return static_cast<GlobalId>(v);
-  }
-
-  const std::string& path_;
-  std::int64_t size_;  // of the file
-  Keep keep_;
-  IdLines* ids_;  // (the checking pass) every atom's id and line
-  IdLines velocity_ids_;
-  long long velocities_read_ = 0;
-  int line_ = 0;
-  Section section_ = Section::Header;
-  std::map<std::string, int> seen_;  // header keyword -> its line
-  long long atoms_ = -1, types_ = -1;
-  Vec3 lo_ = Vec3::Zero(), hi_ = Vec3::Zero();
-  ParticleSet set_;                   // the atoms kept; total counts all
-  std::vector<Velocity> velocities_;  // of the atoms kept
-  int atoms_line_ = 0, velocities_line_ = 0;
-};
-
 }  // namespace
 
-ParticleSet read_lammps_data(const std::string& path, Share share) {
-  return read_share(path, share, [&](Keep keep, IdLines* ids) {
-    LineReader in(path, "a LAMMPS data file");
-    Reader reader(path, in.size(), std::move(keep), ids);
-    for (std::string text; in.next(text);)
-      if (in.number() > 1) reader.line(in.number(), text);  // line 1 is the title
-    if (in.number() == 0) fail(path, 1, "empty file: not a LAMMPS data file");
-    return reader.finish();
-  });
+void fail(const std::string& path, std::int64_t line, const std::string& what) {
+  throw Error(format("%s:%lld: %s", path.c_str(), static_cast<long long>(line), what.c_str()), kExitCheckpoint);
+}
+
+std::vector<std::string> words_of(const std::string& s) {
+  std::vector<std::string> out;
+  std::istringstream ss(s);
+  for (std::string w; ss >> w;) out.push_back(w);
+  return out;
+}
+
+bool is_section(const std::vector<std::string>& w) {
+  static const std::set<std::string> sections{"Atoms",  "Velocities", "Masses", "Ellipsoids", "Lines",    "Triangles",
+                                              "Bodies", "Bonds",      "Angles", "Dihedrals",  "Impropers"};
+  return (w.size() == 1 && sections.count(w[0])) || (w.size() == 2 && w[1] == "Coeffs");
+}
+
+void LammpsReader::line(std::int64_t no, const std::string& text) {
+  line_ = no;
+  const auto hash = text.find('#');
+  const auto w = words_of(text.substr(0, hash));
+  if (w.empty()) return;
+  const std::string name = join(w, 0);
+  if (is_section(w)) {
+    section(name, hash == std::string::npos ? "" : trim(text.substr(hash + 1)));
+    return;
+  }
+  // Where data lines are numbers anyway, a word is a misspelt section (or no LAMMPS file at
+  // all); in Atoms and Velocities it is data with a wrong id.
+  if (std::isalpha(static_cast<unsigned char>(w[0][0])) &&
+      (section_ == Section::Header || section_ == Section::Skipped)) {
+    if (seen_.empty()) not_lammps(path_, line_, w);  // e.g. a CSV header
+    fail("unknown section '" + name + "'");
+  }
+  switch (section_) {
+    case Section::Header:
+      return header(w);
+    case Section::Atoms:
+      return atom(w);
+    case Section::Velocities:
+      return velocity(w);
+    case Section::Skipped:
+      return;
+  }
+}
+
+void LammpsReader::pass_section(std::int64_t no, const std::string& name) {
+  if (name == "Atoms") {
+    if (!atoms_line_) atoms_line_ = no;
+    section_ = Section::Atoms;
+  } else if (name == "Velocities") {
+    if (!velocities_line_) velocities_line_ = no;
+    section_ = Section::Velocities;
+  } else {
+    section_ = Section::Skipped;  // (Coeffs; anything else is refused where it is)
+  }
+}
+
+std::int64_t LammpsReader::atoms_header_line() const {
+  const auto it = seen_.find("atoms");
+  return it == seen_.end() ? 0 : it->second;
+}
+
+void LammpsReader::section(const std::string& name, const std::string& comment) {
+  if (section_ == Section::Header) check_header();
+  if (name == "Atoms") {
+    if (!comment.empty() && comment != "sphere")
+      fail("the Atoms section is for atom_style '" + comment + "'; only atom_style sphere is supported");
+    if (atoms_line_) fail(format("a second Atoms section (the first is on line %lld)", (long long)atoms_line_));
+    atoms_line_ = line_;
+    section_ = Section::Atoms;
+  } else if (name == "Velocities") {
+    if (velocities_line_)
+      fail(format("a second Velocities section (the first is on line %lld)", (long long)velocities_line_));
+    velocities_line_ = line_;
+    section_ = Section::Velocities;
+  } else if (name == "Masses") {
+    // As in LAMMPS: a sphere's mass comes from its diameter and density.
+    fail("a Masses section: atom_style sphere has no per-type masses (a file of another atom_style?)");
+  } else if (name.size() > 7 && name.compare(name.size() - 7, 7, " Coeffs") == 0) {
+    section_ = Section::Skipped;  // force-field parameters: pardem-mpi has its own contact law
+  } else {
+    fail("section '" + name +
+         "' is not supported (atom_style sphere files have Atoms, Velocities and ... "
+         "Coeffs sections)");
+  }
+}
+
+// One header line: numbers followed by a keyword ("20 atoms", "0 10 xlo xhi").
+void LammpsReader::header(const std::vector<std::string>& w) {
+  size_t k = 0;
+  for (double d; k < w.size() && to_double(w[k], d);) ++k;
+  const std::string key = join(w, k);
+  static const std::map<std::string, int> arity{{"atoms", 1},
+                                                {"atom types", 1},
+                                                {"bonds", 1},
+                                                {"angles", 1},
+                                                {"dihedrals", 1},
+                                                {"impropers", 1},
+                                                {"ellipsoids", 1},
+                                                {"lines", 1},
+                                                {"triangles", 1},
+                                                {"bodies", 1},
+                                                {"bond types", 1},
+                                                {"angle types", 1},
+                                                {"dihedral types", 1},
+                                                {"improper types", 1},
+                                                {"xlo xhi", 2},
+                                                {"ylo yhi", 2},
+                                                {"zlo zhi", 2},
+                                                {"xy xz yz", 3},
+                                                {"extra bond per atom", 1},
+                                                {"extra angle per atom", 1},
+                                                {"extra dihedral per atom", 1},
+                                                {"extra improper per atom", 1},
+                                                {"extra special per atom", 1}};
+  const auto it = arity.find(key);
+  if (it == arity.end()) {
+    if (seen_.empty()) not_lammps(path_, line_, w);
+    fail("unknown header line '" + join(w, 0) + "'");
+  }
+  if (k != static_cast<size_t>(it->second))
+    fail(format("'%s' needs %d number(s) before it, found %zu", key.c_str(), it->second, k));
+  if (!seen_.emplace(key, line_).second)
+    fail(format("'%s' is given twice (first on line %lld)", key.c_str(), static_cast<long long>(seen_[key])));
+  if (it->second == 1) return count(key, w[0]);
+  double a, b, c = 0;
+  to_double(w[0], a);
+  to_double(w[1], b);
+  if (key == "xy xz yz") {
+    to_double(w[2], c);
+    if (a != 0 || b != 0 || c != 0) fail("triclinic boxes are not supported (xy xz yz must be 0)");
+    return;
+  }
+  const std::string lo = key.substr(0, 3), hi = key.substr(4);
+  if (!(b > a)) fail(format("%s: %s must be greater than %s", key.c_str(), hi.c_str(), lo.c_str()));
+  lo_[key[0] - 'x'] = a;
+  hi_[key[0] - 'x'] = b;
+}
+
+void LammpsReader::count(const std::string& key, const std::string& value) {
+  long long n;
+  if (!to_int(value, n) || n < 0) fail("'" + key + "': '" + value + "' is not a non-negative integer");
+  if (key == "atoms") atoms_ = n;
+  if (key == "atom types") types_ = n;
+  // Silently dropping bonds or body data would run another system than the one in the file.
+  for (const char* u : {"bonds", "angles", "dihedrals", "impropers", "ellipsoids", "lines", "triangles", "bodies"})
+    if (key == u && n != 0)
+      fail(format("%lld %s: %s are not supported (pardem-mpi reads atom_style sphere particles only)", n, u, u));
+}
+
+// At the end of the header: everything needed must have been given.
+void LammpsReader::check_header() const {
+  for (const char* need : {"atoms", "atom types", "xlo xhi", "ylo yhi", "zlo zhi"})
+    if (!seen_.count(need))
+      fail(std::string("the header has no '") + need + "' line" + (seen_.empty() ? " (not a LAMMPS data file?)" : ""));
+  if (types_ < 1) fail(seen_.at("atom types"), "'atom types' must be at least 1");
+  // Before any atom is read: the shortest atom line is "1 1 1 1 0 0 0\n".
+  constexpr long long kShortestAtom = 14;
+  if (atoms_ > size_ / kShortestAtom)
+    fail(seen_.at("atoms"), format("%lld atoms need at least %lld bytes each, the file has %lld bytes: it is not "
+                                   "what its header says (truncated?)",
+                                   atoms_, kShortestAtom, static_cast<long long>(size_)));
+}
+
+void LammpsReader::atom(const std::vector<std::string>& w) {
+  if (w.size() != 7 && w.size() != 10)
+    fail(
+        format("%zu columns; atom_style sphere has 7 (id type diameter density x y z) or 10 (with image "
+               "flags ix iy iz)",
+               w.size()));
+  // (More atoms than the header declares: refused by lammps_read.cpp, which counts these lines
+  // across the ranks.)
+  ++atom_lines_;
+  last_atom_line_ = line_;
+  AtomRow r;
+  r.line = line_;
+  r.id = id(w);
+  const long long type = integer(w, 1, "type");
+  if (type < 1 || type > types_)
+    fail(format("column 'type': %lld is not in 1..%lld (the header's atom types)", type, types_));
+  const double diameter = number(w, 2, "diameter");
+  if (!(diameter > 0)) fail("column 'diameter': '" + w[2] + "' must be > 0");
+  r.radius = diameter / 2;
+  r.density = number(w, 3, "density");
+  if (!(r.density > 0)) fail("column 'density': '" + w[3] + "' must be > 0");
+  static const char* const xyz[3] = {"x", "y", "z"};
+  for (int a = 0; a < 3; ++a) r.x[a] = number(w, 4 + a, xyz[a]) - lo_[a];
+  for (size_t k = 7; k < w.size(); ++k) integer(w, k, k == 7 ? "ix" : k == 8 ? "iy" : "iz");  // checked, unused
+  atoms_read_.push_back(r);
+}
+
+// Matched to the atoms by id in lammps_read.cpp: the section may come before Atoms.
+void LammpsReader::velocity(const std::vector<std::string>& w) {
+  if (w.size() != 7) fail(format("%zu columns; atom_style sphere velocities have 7 (id vx vy vz wx wy wz)", w.size()));
+  VelocityRow v;
+  v.line = line_;
+  v.id = id(w);
+  static const char* const names[6] = {"vx", "vy", "vz", "wx", "wy", "wz"};
+  for (int a = 0; a < 3; ++a) v.v[a] = number(w, 1 + a, names[a]);
+  for (int a = 0; a < 3; ++a) v.w[a] = number(w, 4 + a, names[3 + a]);
+  velocities_read_.push_back(v);
+}
+
+double LammpsReader::number(const std::vector<std::string>& w, size_t k, const char* col) const {
+  double v;
+  if (!to_double(w[k], v)) fail(format("column '%s': '%s' is not a number", col, w[k].c_str()));
+  return v;
+}
+long long LammpsReader::integer(const std::vector<std::string>& w, size_t k, const char* col) const {
+  long long v;
+  if (!to_int(w[k], v)) fail(format("column '%s': '%s' is not an integer", col, w[k].c_str()));
+  return v;
+}
+GlobalId LammpsReader::id(const std::vector<std::string>& w) const {
+  const long long v = integer(w, 0, "id");
+  if (v < 1 || v > 4294967295LL) fail(format("column 'id': %lld is out of range (LAMMPS ids are 1..4294967295)", v));
+  return static_cast<GlobalId>(v);
 }
 
 void write_lammps_data(const std::string& path, const ParticleSet& set, double density) {

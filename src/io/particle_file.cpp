@@ -10,11 +10,12 @@
 #include <set>
 #include <sstream>
 
+#include "id_sort.hpp"
+#include "parallel_read.hpp"
 #include "pardem/core/error.hpp"
 #include "pardem/core/log.hpp"
 #include "pardem/io/checkpoint.hpp"
 #include "pardem/io/input_file.hpp"
-#include "particle_ids.hpp"
 
 namespace pardem::io {
 
@@ -32,11 +33,11 @@ std::vector<std::string> split_csv(const std::string& line) {
   return out;
 }
 
-[[noreturn]] void fail(const std::string& path, int line, const std::string& what) {
-  throw Error(format("%s:%d: %s", path.c_str(), line, what.c_str()), kExitCheckpoint);
+[[noreturn]] void fail(const std::string& path, std::int64_t line, const std::string& what) {
+  throw Error(format("%s:%lld: %s", path.c_str(), static_cast<long long>(line), what.c_str()), kExitCheckpoint);
 }
 
-double number(const std::string& path, int line, const std::string& col, const std::string& s) {
+double number(const std::string& path, std::int64_t line, const std::string& col, const std::string& s) {
   char* end = nullptr;
   const double v = std::strtod(s.c_str(), &end);
   if (s.empty() || *end != '\0' || !std::isfinite(v))
@@ -69,12 +70,13 @@ bool looks_like_lammps(LineReader& in) {
   return false;
 }
 
-// One pass over a CSV particle file, line by line (read_share calls it once or twice).
+// A CSV particle file, line by line: every rank the header part, then the lines of its range.
 class CsvReader {
  public:
-  CsvReader(const std::string& path, Keep keep, IdLines* ids) : path_(path), keep_(std::move(keep)), ids_(ids) {}
+  explicit CsvReader(const std::string& path) : path_(path) {}
+  bool has_header() const { return !header_.empty(); }
 
-  void line(int no, const std::string& line) {
+  void line(std::int64_t no, const std::string& line) {
     lineno_ = no;
     if (line.find_first_not_of(" \t\r") == std::string::npos) return;
     if (line[0] == '#') return comment(line);
@@ -86,27 +88,32 @@ class CsvReader {
       auto it = col_.find(name);
       return it == col_.end() ? dflt : number(path_, no, name, cells[it->second]);
     };
-    ParticleRecord r;
+    AtomRow r;
     const double id = get("id", -1);
     if (!(id >= 0 && id < 4294967295.0 && id == std::floor(id)))
       fail(path_, no, "column 'id': must be a non-negative integer");
     r.id = static_cast<GlobalId>(id);
+    r.line = no;
     r.radius = get("radius", 0);
     if (!(r.radius > 0)) fail(path_, no, "column 'radius': must be > 0");
-    r.x = Vec3(get("x", 0), get("y", 0), get("z", 0));
-    r.v = Vec3(get("vx", 0), get("vy", 0), get("vz", 0));
-    r.w = Vec3(get("wx", 0), get("wy", 0), get("wz", 0));
-    ++set_.total;
-    if (ids_) ids_->add(r.id, no);
-    if (keep_(r.id)) set_.particles.push_back(r);
+    static const char* const names[3][3] = {{"x", "y", "z"}, {"vx", "vy", "vz"}, {"wx", "wy", "wz"}};
+    for (int a = 0; a < 3; ++a) r.x[a] = get(names[0][a], 0);
+    for (int a = 0; a < 3; ++a) r.v[a] = get(names[1][a], 0);
+    for (int a = 0; a < 3; ++a) r.w[a] = get(names[2][a], 0);
+    rows_.push_back(r);
   }
 
-  ParticleSet finish() {
-    IdLines::Repeat twice;
-    if (ids_ && ids_->sort_and_find_repeat(twice)) fail(path_, twice.line, format("id %u appears twice", twice.id));
-    if (!have_box_) fail(path_, lineno_, "no '# box Lx Ly Lz' line");
-    if (set_.total == 0) fail(path_, lineno_, "no particles");
-    return std::move(set_);
+  std::vector<AtomRow>& rows() { return rows_; }
+  // Collective: the box of the last '# box' line in the file (false: none).
+  bool agree_on_box(const Comm& comm, Vec3& box) const {
+    struct {
+      long line;
+      int rank;
+    } in{box_line_, comm.rank()}, out{};
+    MPI_Allreduce(&in, &out, 1, MPI_LONG_INT, MPI_MAXLOC, comm.raw());
+    box = box_;
+    MPI_Bcast(box.data(), 3, MPI_DOUBLE, out.rank, comm.raw());
+    return out.line > 0;
   }
 
  private:
@@ -115,9 +122,9 @@ class CsvReader {
     std::string word;
     ss >> word;
     if (word != "box") return;
-    if (!(ss >> set_.box[0] >> set_.box[1] >> set_.box[2]) || !(set_.box.minCoeff() > 0))
+    if (!(ss >> box_[0] >> box_[1] >> box_[2]) || !(box_.minCoeff() > 0))
       fail(path_, lineno_, "'# box' needs three positive lengths");
-    have_box_ = true;
+    box_line_ = static_cast<long>(lineno_);
   }
 
   void header(const std::string& line) {
@@ -131,24 +138,23 @@ class CsvReader {
   }
 
   const std::string& path_;
-  Keep keep_;
-  IdLines* ids_;
-  int lineno_ = 0;
-  bool have_box_ = false;
+  std::int64_t lineno_ = 0;
+  long box_line_ = 0;  // of the last '# box' line read
+  Vec3 box_ = Vec3::Zero();
   std::vector<std::string> header_;
   std::map<std::string, int> col_;
-  ParticleSet set_;
+  std::vector<AtomRow> rows_;
 };
 
 }  // namespace
 
-ParticleSet read_particle_file(const std::string& path, Share share) {
+ParticleSet read_particle_file(const std::string& path, const Comm& comm) {
   { LineReader probe(path, "a particle file"); }  // (refuses a missing file and what is no regular file)
   if (is_hdf5_file(path))
     throw Error(path + " is an HDF5 file: pardem-mpi checkpoints are read by the checkpoint reader", kExitCheckpoint);
   const std::string ext = extension_of(path);
-  if (ext == "csv") return read_particle_csv(path, share);
-  if (ext == "data" || ext == "lmp" || ext == "lammps") return read_lammps_data(path, share);
+  if (ext == "csv") return read_particle_csv(path, comm);
+  if (ext == "data" || ext == "lmp" || ext == "lammps") return read_lammps_data(path, comm);
   bool lammps = false;
   try {
     LineReader in(path, "a particle file");
@@ -156,20 +162,50 @@ ParticleSet read_particle_file(const std::string& path, Share share) {
   } catch (const Error&) {
     lammps = false;  // binary or endless lines: no format of ours
   }
-  if (lammps) return read_lammps_data(path, share);
+  if (lammps) return read_lammps_data(path, comm);
   throw Error(path +
                   ": unknown particle file format; supported are CSV particle files (.csv) and LAMMPS data "
                   "files with atom_style sphere (.data, .lmp, .lammps, or a title line followed by 'N atoms')",
               kExitCheckpoint);
 }
 
-ParticleSet read_particle_csv(const std::string& path, Share share) {
-  return read_share(path, share, [&](Keep keep, IdLines* ids) {
-    LineReader in(path, "a CSV particle file");
-    CsvReader reader(path, std::move(keep), ids);
-    for (std::string line; in.next(line);) reader.line(in.number(), line);
-    return reader.finish();
+ParticleSet read_particle_csv(const std::string& path, const Comm& comm) {
+  static const char* const what = "a CSV particle file";
+  CsvReader reader(path);
+  std::int64_t from = 0, before = 0, size = 0;
+  together(comm, [&] {  // (the same on every rank: the comments and the header)
+    LineReader in(path, what);
+    for (std::string line; !reader.has_header() && in.next(line);) reader.line(in.number(), line);
+    from = in.offset(), before = in.number(), size = in.size();
   });
+  Range range;
+  std::int64_t mine = 0;
+  together(comm, [&] {
+    range = own_range(comm, path, from, size);
+    try {
+      each_line(path, what, range, [&](std::int64_t, const std::string&) { ++mine; });
+    } catch (const Error&) {  // (found again by the reading pass, with its line number)
+    }
+  });
+  const std::int64_t lines = number_lines(comm, range, before, mine);
+  together(comm, [&] {
+    reader.rows().reserve(static_cast<size_t>(mine));
+    each_line(path, what, range, [&](std::int64_t no, const std::string& text) { reader.line(no, text); });
+  });
+  ParticleSet set;
+  const bool box = reader.agree_on_box(comm, set.box);
+  Held held;
+  held.add(static_cast<std::int64_t>(reader.rows().size()));
+  sort_by_id(reader.rows());
+  std::vector<AtomRow> rows = route_by_id(comm, IdSplit::of(comm, reader.rows()), reader.rows(), held);
+  Repeat twice;
+  const bool repeat = first_repeat(rows, twice);
+  throw_earliest(comm, repeat ? twice.line : 0,
+                 format("%s:%lld: id %u appears twice", path.c_str(), static_cast<long long>(twice.line), twice.id));
+  if (!box) fail(path, lines, "no '# box Lx Ly Lz' line");
+  set.total = comm.sum(static_cast<std::int64_t>(rows.size()));
+  if (set.total == 0) fail(path, lines, "no particles");
+  return block_of(comm, rows, held, set);
 }
 
 void write_particle_csv(const std::string& path, const ParticleSet& set) {

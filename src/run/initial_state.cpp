@@ -8,10 +8,10 @@
 #include <memory>
 #include <numeric>
 
+#include "lattice_gas.hpp"
 #include "pardem/box/box.hpp"
 #include "pardem/core/constants.hpp"
 #include "pardem/core/error.hpp"
-#include "pardem/run/phase_kind.hpp"
 #include "pardem/core/log.hpp"
 #include "pardem/core/random.hpp"
 #include "pardem/io/checkpoint.hpp"
@@ -20,7 +20,7 @@
 #include "pardem/neighbors/pair_list.hpp"
 #include "pardem/run/checkpointer.hpp"
 #include "pardem/run/initial_state.hpp"
-#include "lattice_gas.hpp"
+#include "pardem/run/phase_kind.hpp"
 
 namespace pardem {
 
@@ -155,13 +155,14 @@ void agree_on_read(const Comm& comm, const Error* mine) {
   throw Error(what, n[0]);
 }
 
-// A CSV or LAMMPS data file: every rank reads it and keeps its share, the particles whose place
-// in increasing id order is k = rank + j P; that place is the id they get (0..N-1).
+// A CSV or LAMMPS data file, read by the ranks together (particle_file.hpp): each ends with a
+// block of the particles in increasing id order, places first .. first + n - 1; that place is the
+// id they get (0..N-1). (Where a row starts does not matter: the engine sends it to its owner.)
 std::vector<ParticleRow> file_rows(const Comm& comm, const io::Job& job, const std::string& path, Vec3& L) {
   io::ParticleSet set;
   std::unique_ptr<Error> failed;
   try {
-    set = io::read_particle_file(path, {comm.rank(), comm.size()});
+    set = io::read_particle_file(path, comm);
   } catch (const Error& e) {
     failed = std::make_unique<Error>(e);
   }
@@ -186,7 +187,7 @@ std::vector<ParticleRow> file_rows(const Comm& comm, const io::Job& job, const s
   std::vector<ParticleRow> rows;
   for (size_t j = 0; j < set.particles.size(); ++j) {
     io::ParticleRecord& r = set.particles[j];
-    r.id = static_cast<GlobalId>(comm.rank() + j * static_cast<size_t>(comm.size()));
+    r.id = static_cast<GlobalId>(set.first + static_cast<std::int64_t>(j));
     rows.push_back(row_of(r, b, rho));
   }
   return rows;

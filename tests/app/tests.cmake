@@ -28,3 +28,6 @@ set_tests_properties(app_hertz_job PROPERTIES TIMEOUT 900 PROCESSORS 2 LABELS ap
 add_test(NAME app_rolling_job COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/app/test_rolling_job.py
          $<TARGET_FILE:pardem-mpi> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/scratch-rolling)
 set_tests_properties(app_rolling_job PROPERTIES TIMEOUT 900 PROCESSORS 2 LABELS app)
+add_test(NAME app_particle_file_job COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/app/test_particle_file_job.py
+         $<TARGET_FILE:pardem-mpi> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/scratch-particle-file-job)
+set_tests_properties(app_particle_file_job PROPERTIES TIMEOUT 600 PROCESSORS 2 LABELS app)

@@ -30,9 +30,9 @@ std::string fixture(const std::string& name) { return std::string(PARDEM_SOURCE_
 
 // The message of the Error a read throws (which must carry the particle-file exit status).
 template <class Read>
-std::string error_of(Read read, const std::string& file, Share share = {}) {
+std::string error_of(Read read, const std::string& file) {
   try {
-    read(file, share);
+    read(file, pardem::Comm(MPI_COMM_SELF));
   } catch (const Error& e) {
     EXPECT_EQ(e.status(), pardem::kExitCheckpoint) << e.what();
     return e.what();
@@ -283,52 +283,8 @@ TEST_F(ParticleFiles, RefusesWhatIsNoLammpsDataFile) {
   EXPECT_EQ(error_of(read_lammps_data, file("missing.data")), file("missing.data") + ": cannot open particle file");
 }
 
-// ------------------------------------------------------------------------ shares and bounds
-// The particles of rank r of P are those whose place in increasing id order is r, r + P, ...:
-// together the shares are the file, and each rank holds only its own (issue 34).
-TEST_F(ParticleFiles, SharesOfAFileAreItsParticlesByPlaceInIdOrder) {
-  ParticleSet all = random_set(4242, 50);
-  std::swap(all.particles[3], all.particles[40]);  // (ids not in file order)
-  write_particle_csv(file("all.csv"), all);
-  write_lammps_data(file("all.data"), all, 1800.0);
-  std::vector<GlobalId> sorted;
-  for (const auto& r : all.particles) sorted.push_back(r.id);
-  std::sort(sorted.begin(), sorted.end());
-  for (const std::string& path : {file("all.csv"), file("all.data")}) {
-    const ParticleSet whole = read_particle_file(path);
-    for (int P = 1; P <= 4; ++P) {
-      size_t seen = 0;
-      for (int rank = 0; rank < P; ++rank) {
-        const ParticleSet share = read_particle_file(path, {rank, P});
-        EXPECT_EQ(share.total, 50);
-        EXPECT_EQ(share.box, whole.box);
-        for (const ParticleRecord& r : share.particles) {
-          const auto place = std::lower_bound(sorted.begin(), sorted.end(), r.id) - sorted.begin();
-          EXPECT_EQ(place % P, rank) << path << " id " << r.id;
-          const auto same = std::find_if(whole.particles.begin(), whole.particles.end(),
-                                         [&](const ParticleRecord& q) { return q.id == r.id; });
-          ASSERT_NE(same, whole.particles.end());
-          EXPECT_EQ(same->x, r.x);
-          EXPECT_EQ(same->v, r.v);  // (LAMMPS: the velocity of the Velocities section, by id)
-          EXPECT_EQ(same->w, r.w);
-        }
-        seen += share.particles.size();
-      }
-      EXPECT_EQ(seen, 50u) << path << " on " << P << " ranks";
-    }
-  }
-}
-
-// A share is refused for what the whole file is refused for, with the same message.
-TEST_F(ParticleFiles, ASharedReadRefusesWhatTheWholeReadRefuses) {
-  for (const char* name : {"duplicate_id", "velocity_twice", "velocity_unknown_id", "count_mismatch"}) {
-    const std::string path = fixture(std::string("bad_") + name + ".data");
-    EXPECT_EQ(error_of(read_lammps_data, path, {1, 3}), error_of(read_lammps_data, path)) << name;
-  }
-  const std::string twice = write("twice.csv", "# box 1 1 1\nid,radius,x,y,z\n4,1,0,0,0\n2,1,0,0,0\n4,1,0,0,0\n");
-  EXPECT_EQ(error_of(read_particle_csv, twice), twice + ":5: id 4 appears twice");
-  EXPECT_EQ(error_of(read_particle_csv, twice, {1, 2}), twice + ":5: id 4 appears twice");
-}
+// ------------------------------------------------------------------------ bounds
+// (Reading on many ranks, each a block of the id order: tests/io/test_parallel_read.cpp.)
 
 // Devices, pipes and directories are refused before they are read (a FIFO without a writer
 // would block the open, /dev/zero feed the reader without end).

@@ -29,14 +29,18 @@ class LineReader {
   static constexpr std::size_t kMaxLine = 65536;
   // Throws Error(kExitCheckpoint) "<path>: cannot open particle file[: why]".
   LineReader(const std::string& path, const char* what);
+  // Reads from byte `from` on (a line start), numbering the lines from lines_before + 1 (a rank's
+  // byte range of a particle file, parallel_read.hpp).
+  LineReader(const std::string& path, const char* what, std::int64_t from, std::int64_t lines_before);
   ~LineReader();
   LineReader(const LineReader&) = delete;
   LineReader& operator=(const LineReader&) = delete;
 
   // The next line without its '\n'; false at the end of the file.
   bool next(std::string& line);
-  int number() const { return number_; }       // of the last line returned (1-based)
-  std::int64_t size() const { return size_; }  // of the file, when it was opened
+  std::int64_t number() const { return number_; }       // of the last line returned (1-based)
+  std::int64_t size() const { return size_; }           // of the file, when it was opened
+  std::int64_t offset() const { return at_ + begin_; }  // of the next line's first byte
 
  private:
   [[noreturn]] void fail(const std::string& what) const;
@@ -47,8 +51,9 @@ class LineReader {
   std::FILE* file_ = nullptr;
   std::vector<char> buffer_;
   std::size_t begin_ = 0, end_ = 0;
-  int number_ = 0;
+  std::int64_t number_ = 0;
   std::int64_t size_ = 0;
+  std::int64_t at_ = 0;  // the file offset of buffer_[0]
 };
 
 }  // namespace pardem::io

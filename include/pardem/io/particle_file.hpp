@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "pardem/core/types.hpp"
+#include "pardem/parallel/comm.hpp"
 
 namespace pardem::io {
 
@@ -23,22 +24,29 @@ struct ParticleRecord {
 
 struct ParticleSet {
   Vec3 box = Vec3::Zero();
-  std::vector<ParticleRecord> particles;  // in file order (a reader's share: the particles it keeps)
-  std::int64_t total = 0;                 // particles in the file
+  // This rank's block of the particles in increasing id order (all of them on one rank), the
+  // block's records in file order: their places in id order (the ids the run gives them) are
+  // first .. first + size - 1.
+  std::vector<ParticleRecord> particles;
+  std::int64_t first = 0;
+  std::int64_t total = 0;  // particles in the file
+  std::int64_t held = 0;   // the most particle and velocity records this rank held at once
 };
 
-// Which particles a reader keeps: those whose place k in increasing id order (0..N-1, the id the
-// run gives them) has k % size == rank. A share of a file is read in two passes: the first checks
-// the whole file and notes each id and its line (8 bytes per particle), the second keeps the
-// share; a rank holds its share, the ids (4 bytes per particle) and one line buffer. With size 1
-// (the default) everything is kept in one pass. Lines are read through a bounded buffer
-// (LineReader, input_file.hpp): a line over 64 KiB or a control byte refuses the file.
-struct Share {
-  int rank = 0, size = 1;
-};
-
+// A file is read by all ranks of `comm` together (MPI must be initialised; the default, one
+// process, reads it alone). What precedes the particles (the CSV header, the LAMMPS title and
+// header) every rank streams; of the rest each rank reads the lines that start in its 1/P of
+// the bytes. The records are then sorted by id across the ranks (a sample sort, id_sort.hpp),
+// which finds a repeated id and gives each rank a contiguous block of the id order. A rank holds
+// its share of the lines plus, while the sort runs, what it receives: transiently about twice
+// its share, 2 N / P records (LAMMPS: particles and velocities together; byte ranges balance
+// bytes, so where lines differ in length a rank may have some 10-20 % more lines), one line
+// buffer and at most 2^18 id samples; ParticleSet::held says how many records it was. Lines are read through a bounded
+// buffer (LineReader, input_file.hpp): a line over 64 KiB or a control byte refuses the file.
+// The message of an error is the one a reader going through the file alone would give (its
+// first bad line; for whole-file checks the first offending line), the same on every rank.
 // Throws Error(kExitCheckpoint) on a malformed file.
-ParticleSet read_particle_csv(const std::string& path, Share share = {});
+ParticleSet read_particle_csv(const std::string& path, const Comm& comm = Comm(MPI_COMM_SELF));
 // Writes the same format (17 significant digits: read back, positions are exact to the last bit
 // of a double), rows in the order given. Densities are not written.
 void write_particle_csv(const std::string& path, const ParticleSet& set);
@@ -53,7 +61,7 @@ void write_particle_csv(const std::string& path, const ParticleSet& set);
 // box = hi - lo and positions are shifted by -lo so that the box starts at 0; image flags are
 // ignored. radius = diameter / 2; density is kept. Ids are the LAMMPS ids (positive integers),
 // unchanged: the caller maps them.
-ParticleSet read_lammps_data(const std::string& path, Share share = {});
+ParticleSet read_lammps_data(const std::string& path, const Comm& comm = Comm(MPI_COMM_SELF));
 // Writes atom_style sphere with a Velocities section, box 0..L, one atom type, image flags 0,
 // 17 significant digits (read back, every value is exact to the last bit). Each atom's density
 // is its record's density if > 0, else `density` (which must then be > 0). LAMMPS ids must be
@@ -66,6 +74,6 @@ void write_lammps_data(const std::string& path, const ParticleSet& set, double d
 // "<int> atoms" -> read_lammps_data.
 // An HDF5 file (a checkpoint: read by the checkpoint reader) and anything else are errors
 // (kExitCheckpoint) naming the supported formats, and so is a path that is no regular file.
-ParticleSet read_particle_file(const std::string& path, Share share = {});
+ParticleSet read_particle_file(const std::string& path, const Comm& comm = Comm(MPI_COMM_SELF));
 
 }  // namespace pardem::io
