@@ -1,4 +1,5 @@
 // pardem-mpi JOB [--output DIR] [--set key.path=value ...] [--restart FILE|latest] [--overwrite] [--check]
+#include <malloc.h>
 #include <mpi.h>
 
 #include <cstdio>
@@ -89,7 +90,24 @@ Args parse(int argc, char** argv) {
 
 }  // namespace
 
+namespace {
+// libsuperlu_dist (loaded with PETSc) turns off glibc's mmap allocation and heap trimming in its
+// static initialiser (mallopt(M_MMAP_MAX, 0), mallopt(M_TRIM_THRESHOLD, -1)): every block then
+// comes from the brk heap and none is given back, so the resident memory of a run is its
+// high-water mark for good, whatever it frees (a 1e7-particle run: 9.5 GB of heap per rank).
+// Undone before anything is allocated: blocks of 32 MB and more (the particle arrays above about
+// 1.4e6 particles per rank, the contact samples, the history records of a rebuild, the
+// checkpoint's copies) are mapped and unmapped, the heap's top is trimmed above 128 MB; the step
+// loop's smaller buffers stay on the heap and are reused as before.
+void give_freed_memory_back() {
+  mallopt(M_MMAP_MAX, 65536);  // (glibc's default)
+  mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
+  mallopt(M_TRIM_THRESHOLD, 128 * 1024 * 1024);
+}
+}  // namespace
+
 int main(int argc, char** argv) {
+  give_freed_memory_back();
   MPI_Init(&argc, &argv);
   int rank = 0;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);

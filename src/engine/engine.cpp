@@ -9,6 +9,7 @@
 
 #include "pardem/core/error.hpp"
 #include "pardem/core/log.hpp"
+#include "pardem/core/memory.hpp"
 #include "pardem/integrate/verlet.hpp"
 
 namespace pardem {
@@ -29,6 +30,7 @@ Engine::Engine(const Comm& comm, const EngineConfig& config, std::unique_ptr<Dec
   std::vector<ParticleRow>().swap(rows);
   if (start == EngineStart::Resume) {
     records_ = records_to_owners(records);
+    std::vector<HistoryRecord>().swap(records);
     records_pending_ = true;
   }
   // A checkpoint brings the keys, reference positions and forces of its step: reusing them (not
@@ -46,6 +48,11 @@ void Engine::rebuild(bool new_keys, bool migrate) {
     records_.clear();
     extract_history(list_, store_, records_);
   }
+  // The list's history is in the records now, and build_pair_list makes a new list: freed here, it
+  // is not held beside the records, their sort and the candidate pairs (a rebuild's peak memory).
+  const bool rolling = list_.rolling;
+  list_ = PairList{};
+  list_.rolling = rolling;
   records_pending_ = false;
   store_.drop_ghosts();
   if (migrate) {
@@ -82,6 +89,7 @@ void Engine::rebuild(bool new_keys, bool migrate) {
   build_cells(store_, box_, cutoff_, begin, width, halo, cells_);
   NeighborStats stats;
   build_pair_list(store_, box_, cells_, config_.skin, records_, list_, stats);
+  memory_mark("rebuild (list built, records still held)");
   std::vector<HistoryRecord>().swap(records_);  // in the list now; extracted again at the next rebuild
   ++rebuilds_;
   measure_work();
@@ -98,6 +106,7 @@ void Engine::forces(bool record, double spring_dt, bool kick) {
     halo_->forward(store_, config_.kernel.friction);
   }
   ScopedTimer t(timers_, Section::Pair);
+  if (record) reserve_samples();
   compute_forces(store_, list_, box_, config_.law, config_.damping, spring_dt, kick, config_.kernel, force_work_,
                  record ? &samples_ : nullptr, force_report_, probe_now_ ? &probe_ : nullptr);
   if (probe_now_) reduce_probe();
@@ -107,6 +116,18 @@ void Engine::forces(bool record, double spring_dt, bool kick) {
   work_max_sum_ += work_max_now_;
   work_mean_sum_ += work_mean_now_;
   pairs_touching_ += force_report_.touching;
+}
+
+// The samples are reserved at once (a regrowth holds the old and the new block together) for the
+// touching pairs expected: the last evaluation's count and 2 % more, which a step's new contacts do
+// not exceed; before any evaluation, one per list entry. A list entry is ~1.5-2 touching pairs in a
+// dense packing (skin 0.2), so reserving per entry held up to twice the samples' bytes, the largest
+// part of an output step's peak memory.
+void Engine::reserve_samples() {
+  std::vector<ContactSample>().swap(samples_);
+  const size_t entries = list_.size();
+  const size_t expected = pairs_evaluated_ > 0 ? static_cast<size_t>(force_report_.touching * 1.02) + 256 : entries;
+  samples_.reserve(std::min(expected, entries));
 }
 
 void Engine::record_without_advancing() {
@@ -166,10 +187,10 @@ StepVotes Engine::step(const Vec3& next_box, bool record, StepVotes votes) {
 
 std::vector<std::pair<const char*, std::int64_t>> Engine::memory() const {
   auto b = [](size_t n) { return static_cast<std::int64_t>(n); };
-  return {{"store", b(store_.bytes())},           {"pair list", b(list_.bytes())},
-          {"force scratch", b(force_work_.bytes())}, {"samples", b(bytes_of(samples_))},
-          {"history", b(bytes_of(records_))},     {"cells", b(cells_.bytes())},
-          {"halo", b(halo_->bytes())}};
+  return {
+      {"store", b(store_.bytes())},       {"pair list", b(list_.bytes())},    {"force scratch", b(force_work_.bytes())},
+      {"samples", b(bytes_of(samples_))}, {"history", b(bytes_of(records_))}, {"cells", b(cells_.bytes())},
+      {"halo", b(halo_->bytes())}};
 }
 
 void Engine::watch_stress(bool on) {
@@ -218,7 +239,8 @@ void Engine::finish_probe() const {
   MPI_Wait(&r.request, MPI_STATUS_IGNORE);
   const int n = r.n;
   auto value = [&](int k, double scale) {
-    const ProbeSum total = static_cast<ProbeSum>(r.parts[2 * k]) * (static_cast<ProbeSum>(1) << 32) + r.parts[2 * k + 1];
+    const ProbeSum total =
+        static_cast<ProbeSum>(r.parts[2 * k]) * (static_cast<ProbeSum>(1) << 32) + r.parts[2 * k + 1];
     return r.parts[2 * n] ? NAN : static_cast<double>(total) / scale / r.volume;
   };
   for (int a = 0; a < 3; ++a) stress_diagonal_[a] = value(a, probe_.scale);

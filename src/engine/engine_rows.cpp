@@ -1,6 +1,7 @@
 // Rows in and out of the engine: the start from rows (any rank) and their contacts, owned rows
 // and contacts for a checkpoint, exact contact sums, and the owned-coordinate seams of a minimiser.
 #include <algorithm>
+#include <cstdlib>
 #include <stdexcept>
 
 #include "pardem/core/error.hpp"
@@ -19,7 +20,12 @@ void Engine::fill_store(const std::vector<ParticleRow>& rows) {
 }
 
 // Contacts read with the rows go to the owners of both their particles. Owners are found
-// through a directory distributed by id blocks (no rank holds a global table).
+// through a directory distributed by id blocks (no rank holds a global table). The records
+// travel in rounds of at most kRound per rank (tagged twice, to the directory, then to the
+// owners: five copies of a round in flight), so what a start holds besides its input and its
+// result is bounded (~100 MB per rank): all at once, they were the peak memory of a restart at
+// N = 1e7 (11.3 GB per rank against 3.3 GB in the step loop). A record whose ends a rank both
+// owns reaches it twice: the copy for end b is dropped there.
 std::vector<HistoryRecord> Engine::records_to_owners(const std::vector<HistoryRecord>& records) const {
   const int P = comm_.size();
   const std::int64_t N = total_particles_;
@@ -30,28 +36,42 @@ std::vector<HistoryRecord> Engine::records_to_owners(const std::vector<HistoryRe
   std::vector<Owner> owned;
   for (Index i = 0; i < store_.n_owned; ++i) owned.push_back({store_.gid[i], comm_.rank()});
   const auto dir_in = send_rows(comm_, owned, [&](const Owner& o) { return block_of(o.id, N, P); });
+  std::vector<Owner>().swap(owned);
   const std::int64_t begin = block_begin(N, P, comm_.rank());
   std::vector<int> owner_of(static_cast<size_t>(block_begin(N, P, comm_.rank() + 1) - begin), -1);
   for (const Owner& o : dir_in) owner_of[static_cast<size_t>(o.id - begin)] = o.rank;
-  // Each record to the directory blocks of a and of b, tagged with the end it is for.
+  std::vector<GlobalId> mine(store_.gid.begin(), store_.gid.begin() + store_.n_owned);
+  std::sort(mine.begin(), mine.end());
+  auto own = [&](GlobalId id) { return std::binary_search(mine.begin(), mine.end(), id); };
   struct Tagged {
     HistoryRecord r;
     int end;
     int pad;
   };
-  std::vector<Tagged> tagged;
-  for (const HistoryRecord& r : records) {
-    tagged.push_back({r, 0, 0});
-    tagged.push_back({r, 1, 0});
+  // (PARDEM_TEST_RECORD_ROUND=K: rounds of K, so that small tests take many, uneven rounds)
+  const char* test_round = std::getenv("PARDEM_TEST_RECORD_ROUND");
+  const std::int64_t kRound = test_round && std::atoll(test_round) > 0 ? std::atoll(test_round) : 1 << 18;
+  const std::int64_t n = static_cast<std::int64_t>(records.size());
+  const std::int64_t rounds = comm_.max((n + kRound - 1) / kRound);
+  std::vector<HistoryRecord> here;
+  here.reserve(static_cast<size_t>(n + n / 8));  // (about as many as came in: not regrown)
+  for (std::int64_t round = 0; round < rounds; ++round) {
+    std::vector<Tagged> tagged;  // each record to the directory blocks of a and of b
+    for (std::int64_t q = round * kRound; q < std::min(n, (round + 1) * kRound); ++q) {
+      tagged.push_back({records[static_cast<size_t>(q)], 0, 0});
+      tagged.push_back({records[static_cast<size_t>(q)], 1, 0});
+    }
+    auto at_dir = send_rows(comm_, tagged, [&](const Tagged& t) { return block_of(t.end ? t.r.b : t.r.a, N, P); });
+    std::vector<Tagged>().swap(tagged);
+    // ... and on to the owner of that end.
+    const auto got = send_rows(
+        comm_, at_dir, [&](const Tagged& t) { return owner_of[static_cast<size_t>((t.end ? t.r.b : t.r.a) - begin)]; });
+    std::vector<Tagged>().swap(at_dir);
+    for (const Tagged& t : got)
+      if (t.end == 0 || !own(t.r.a)) here.push_back(t.r);
   }
-  const auto at_dir = send_rows(comm_, tagged, [&](const Tagged& t) { return block_of(t.end ? t.r.b : t.r.a, N, P); });
-  // ... and on to the owner of that end.
-  auto mine = send_rows(
-      comm_, at_dir, [&](const Tagged& t) { return owner_of[static_cast<size_t>((t.end ? t.r.b : t.r.a) - begin)]; });
-  std::vector<HistoryRecord> records_here;
-  for (const Tagged& t : mine) records_here.push_back(t.r);
-  sort_unique(records_here);
-  return records_here;
+  sort_unique(here);
+  return here;
 }
 
 std::vector<ParticleRow> Engine::owned_rows() const {

@@ -10,12 +10,7 @@ void compute_forces(ParticleStore& s, PairList& list, const Box& box, const cont
                     const BackgroundDamping& bg, double dt, bool kick, KernelChoice kernel, ForceWorkspace& work,
                     std::vector<ContactSample>* samples, ForceReport& report, StressProbe* probe) {
   if (probe) probe->clear();
-  if (samples) {
-    // At most one sample per list entry, reserved at once: regrowing would hold the old and the
-    // new block together, which was the peak memory of a run.
-    samples->clear();
-    samples->reserve(list.size());
-  }
+  if (samples) samples->clear();  // (reserved by the caller: Engine::forces)
   report = ForceReport{};
   const bool rec = samples != nullptr;
   if (law.rolling.on()) {  // (io requires mu > 0 for rolling and torsion resistance)
@@ -36,8 +31,8 @@ void compute_forces(ParticleStore& s, PairList& list, const Box& box, const cont
     pair_loop_record(rec, s, list, box, contact::LinearSpringDashpot<false, true>(law, dt), bg, dt, kick, work, samples,
                      report, probe);
   else
-    pair_loop_record(rec, s, list, box, contact::LinearSpringDashpot<false, false>(law, dt), bg, dt, kick, work, samples,
-                     report, probe);
+    pair_loop_record(rec, s, list, box, contact::LinearSpringDashpot<false, false>(law, dt), bg, dt, kick, work,
+                     samples, report, probe);
 }
 
 }  // namespace pardem

@@ -29,7 +29,7 @@ __attribute__((always_inline)) inline void track_worst(double delta, double amin
 template <bool Friction>
 const PackedParticle<Friction>* pack_particles(const ParticleStore& s, std::vector<PackedParticle<Friction>>& v) {
   const size_t n = static_cast<size_t>(s.size());
-  if (v.size() < n) v.resize(n);
+  if (v.size() < n) resize_sparingly(v, n);
   PackedParticle<Friction>* __restrict r = v.data();
   const std::uint64_t* __restrict pos = components(s.pos);
   const double* __restrict rad = s.radius.data();
@@ -55,7 +55,7 @@ const PackedParticle<Friction>* pack_particles(const ParticleStore& s, std::vect
 // Every particle's sums at zero.
 template <bool Friction>
 PackedSums<Friction>* zeroed_sums(size_t n, std::vector<PackedSums<Friction>>& v) {
-  if (v.size() < n) v.resize(n);
+  if (v.size() < n) resize_sparingly(v, n);
   PackedSums<Friction>* __restrict r = v.data();
   for (size_t i = 0; i < n; ++i) r[i] = PackedSums<Friction>{};
   return r;
@@ -85,9 +85,8 @@ __attribute__((always_inline)) inline void transpose_lanes(const double* __restr
 }
 
 // Lane nb of the batch: the branch vector (computed by the distance test) and the spring.
-__attribute__((always_inline)) inline void gather_geometry(int nb, size_t k, double dx, double dy, double dz,
-                                                           double r2, const double* __restrict xi,
-                                                           contact::BatchIn& in) {
+__attribute__((always_inline)) inline void gather_geometry(int nb, size_t k, double dx, double dy, double dz, double r2,
+                                                           const double* __restrict xi, contact::BatchIn& in) {
   in.d[0][nb] = dx;
   in.d[1][nb] = dy;
   in.d[2][nb] = dz;
@@ -265,8 +264,15 @@ __attribute__((always_inline)) inline void add_lane(PackedSums<Friction>* acc, I
 // Lane l of the batch as the analysis's record of the contact (output steps only).
 inline ContactSample lane_sample(const contact::BatchIn& in, const contact::BatchOut& out, int l, Index i, Index j,
                                  const Vec3& spring) {
-  return {i, j, Vec3(in.d[0][l], in.d[1][l], in.d[2][l]), Vec3(out.n[0][l], out.n[1][l], out.n[2][l]),
-          Vec3(out.ft[0][l], out.ft[1][l], out.ft[2][l]), spring, out.fn[l], out.delta[l], out.sliding[l] != 0};
+  return {i,
+          j,
+          Vec3(in.d[0][l], in.d[1][l], in.d[2][l]),
+          Vec3(out.n[0][l], out.n[1][l], out.n[2][l]),
+          Vec3(out.ft[0][l], out.ft[1][l], out.ft[2][l]),
+          spring,
+          out.fn[l],
+          out.delta[l],
+          out.sliding[l] != 0};
 }
 
 }  // namespace pardem::pair_detail

@@ -202,14 +202,14 @@ CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunStat
   // Rows to the rank writing their block of ids.
   std::vector<ParticleRow> block;
   try {
-    block = rows_to_id_blocks(comm, rows, N);
+    block = rows_to_id_blocks(comm, std::move(rows), N);  // (rows freed once grouped)
   } catch (const std::runtime_error& e) {
     throw Error(std::string("internal: checkpoint: ") + e.what());
   }
-  std::vector<ParticleRow>().swap(rows);
   const std::int64_t begin = block_begin(N, P, me);
-  const ContactColumns cc = contact_columns(comm, std::move(records), N);
-  const std::int64_t M = cc.total;
+  // The contact columns are made after the particle columns are written and freed: the rows'
+  // and the records' copies are not held together (a checkpoint's peak memory).
+  const std::int64_t M = comm.sum(static_cast<std::int64_t>(records.size()));
   state.particles = N;
   state.contacts = M;
   const std::string tmp = path + ".tmp";
@@ -238,6 +238,8 @@ CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunStat
       });
       std::vector<ParticleRow>().swap(block);  // (freed before the contacts are written)
     }
+    const ContactColumns cc = contact_columns(comm, std::move(records), N);
+    if (cc.total != M) throw std::runtime_error("internal: a contact is held by two ranks");
     Handle gc = h5::create_group(file.get(), "contacts");
     write_contact_columns(comm, gc.get(), M, cc);
     gc.reset();

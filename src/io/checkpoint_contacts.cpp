@@ -12,8 +12,7 @@ namespace pardem::io {
 ContactColumns contact_columns(const Comm& comm, std::vector<HistoryRecord> records, std::int64_t N) {
   const int P = comm.size();
   std::vector<HistoryRecord> rec =
-      send_rows(comm, records, [&](const HistoryRecord& r) { return block_of(r.a, N, P); });
-  std::vector<HistoryRecord>().swap(records);
+      send_rows(comm, std::move(records), [&](const HistoryRecord& r) { return block_of(r.a, N, P); });
   std::sort(rec.begin(), rec.end(), history_less);
   ContactColumns c;
   c.total = comm.sum(static_cast<std::int64_t>(rec.size()));
@@ -59,7 +58,8 @@ void write_contact_columns(const Comm& comm, hid_t g, std::int64_t M, const Cont
                  "torsion spring xi_o along n (the same for a and b)");
 }
 
-bool read_contact_records(const Comm& comm, hid_t g, std::int64_t M, std::int64_t N, std::vector<HistoryRecord>& records) {
+bool read_contact_records(const Comm& comm, hid_t g, std::int64_t M, std::int64_t N,
+                          std::vector<HistoryRecord>& records) {
   const hid_t d = H5T_NATIVE_DOUBLE;
   const int P = comm.size(), me = comm.rank();
   const std::int64_t rbegin = block_begin(M, P, me), rcount = block_begin(M, P, me + 1) - rbegin;

@@ -213,6 +213,9 @@ HistoryRecord history_of(const PairList& list, const ParticleStore& s, size_t k)
 }
 
 void extract_history(const PairList& list, const ParticleStore& s, std::vector<HistoryRecord>& out) {
+  size_t touching = 0;  // (counted first: a growing vector would hold its old and new block together)
+  for (size_t k = 0; k < list.size(); ++k) touching += (list.state[k] & kTouching) != 0;
+  out.reserve(out.size() + touching);
   for (size_t k = 0; k < list.size(); ++k)
     if (list.state[k] & kTouching) out.push_back(history_of(list, s, k));
 }

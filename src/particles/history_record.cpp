@@ -22,9 +22,21 @@ void radix_sort_records(std::vector<HistoryRecord>& r) {
   std::vector<Item> x(n);
   for (size_t q = 0; q < n; ++q) x[q] = {static_cast<std::uint64_t>(r[q].a) << 32 | r[q].b, q};
   radix_sort(x, [](const Item& it) { return it.key; });
-  std::vector<HistoryRecord> sorted(n);
-  for (size_t q = 0; q < n; ++q) sorted[q] = r[x[q].at];
-  r.swap(sorted);
+  // Gathered in place, cycle by cycle (place q takes the record at x[q].at), not into a sorted
+  // copy: the records are the largest block a rebuild holds (80 bytes each, ~3 per particle).
+  for (size_t q = 0; q < n; ++q) {
+    if (x[q].at == q) continue;
+    const HistoryRecord first = r[q];
+    size_t to = q;
+    while (x[to].at != q) {
+      const size_t from = x[to].at;
+      r[to] = r[from];
+      x[to].at = to;  // (done)
+      to = from;
+    }
+    r[to] = first;
+    x[to].at = to;
+  }
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "pardem/core/error.hpp"
 #include "pardem/core/log.hpp"
+#include "pardem/core/memory.hpp"
 #include "signals.hpp"
 
 namespace pardem {
@@ -108,7 +109,9 @@ io::CheckpointIO Checkpointer::write(const Engine& engine, const std::string& pa
   st.job_overrides = overrides_text(job_);
   st.job_file = job_.file;
   st.run_id = progress_.run_id;
+  memory_mark("before a checkpoint");
   last_write_ = io::write_checkpoint(comm_, path, st, engine.owned_rows(), engine.owned_contacts());
+  memory_mark("after the checkpoint");
   last_checkpoint_ = path;
   wall_last_checkpoint_ = wall_seconds();
   return last_write_;

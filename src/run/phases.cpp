@@ -6,11 +6,20 @@
 
 #include "pardem/core/error.hpp"
 #include "pardem/core/log.hpp"
+#include "pardem/core/memory.hpp"
 #include "pardem/run/box_driver.hpp"
 #include "pardem/run/phase_kind.hpp"
 #include "pardem/run/simulation.hpp"
 
 namespace pardem {
+
+namespace {
+// The wall time of each phase, for runs too large to repeat (docs/performance.md, N = 1e7).
+void log_phase_done(const std::string& name, std::int64_t steps, double wall_begin) {
+  log_info(format("phase %s done: %lld steps in %.1f s wall (its outputs and checkpoint included)", name.c_str(),
+                  static_cast<long long>(steps), MPI_Wtime() - wall_begin));
+}
+}  // namespace
 
 void Simulation::run() {
   outputs_->open(progress_.resume.resuming, engine_->step_count(), derived_.dt, derived_.tc_min, progress_.run_id);
@@ -39,7 +48,8 @@ bool Simulation::measure_step(size_t index, double tau, bool row, BoxDriver& dri
   if (!row) return false;
   const GlobalQuantities g = measure();
   outputs_->row(*engine_, index, tau, progress_.at.strain_rate, progress_.test.reference, g, driver.control());
-  if (plan_[index].kind->has_tau()) progress_.test.max_inertial = std::max(progress_.test.max_inertial, g.inertial_number);
+  if (plan_[index].kind->has_tau())
+    progress_.test.max_inertial = std::max(progress_.test.max_inertial, g.inertial_number);
   std::string why;
   const bool met = driver.done(g, *engine_, why);
   if (met && !opt_.quiet) log_info(format("phase %s: %s", plan_[index].spec.name.c_str(), why.c_str()));
@@ -57,16 +67,16 @@ void Simulation::replan_from(size_t index) {
   from.resume.phase = index;
   from.resume.resuming = false;
   from.resume.step = 0;
-  std::vector<PhasePlan> next =
-      plan_phases(job_, derived_, from, totals_.volume, engine_->box().lengths());
+  std::vector<PhasePlan> next = plan_phases(job_, derived_, from, totals_.volume, engine_->box().lengths());
   for (size_t k = index; k < plan_.size(); ++k) plan_[k] = next[k];
   try {
     check_plan_fits(job_, plan_, engine_->box().lengths(), engine_->cutoff(), engine_->decomposition());
   } catch (const Error& e) {
-    throw Error(format("phase %s begins at box %.5g x %.5g x %.5g (where the stress servo of an earlier phase left "
-                       "it), too small for this decomposition: %s; continue from the last checkpoint on fewer ranks",
-                       plan_[index].spec.name.c_str(), engine_->box().length(0), engine_->box().length(1),
-                       engine_->box().length(2), e.what()));
+    throw Error(
+        format("phase %s begins at box %.5g x %.5g x %.5g (where the stress servo of an earlier phase left "
+               "it), too small for this decomposition: %s; continue from the last checkpoint on fewer ranks",
+               plan_[index].spec.name.c_str(), engine_->box().length(0), engine_->box().length(1),
+               engine_->box().length(2), e.what()));
   }
 }
 
@@ -98,6 +108,7 @@ void Simulation::run_phase(size_t index, std::int64_t first_step) {
     driver->restore(progress_.at.driver_state);
     progress_.at.tau = driver->tau(first_step);
   }
+  const double wall_begin = MPI_Wtime();
   driver->begin(*engine_);
   checkpointer_->set_driver(driver.get());
   const std::vector<double> polar = polar_targets(kind.has_tau(), *driver, first_step);
@@ -112,6 +123,7 @@ void Simulation::run_phase(size_t index, std::int64_t first_step) {
     }
     ++next_polar;
   }
+  engine_->free_samples();  // (the phase's first measurement is done: not held into the steps)
   bool criteria_met = false;
   std::int64_t k = first_step;
   for (; k < p.steps; ++k) {
@@ -134,6 +146,7 @@ void Simulation::run_phase(size_t index, std::int64_t first_step) {
         outputs_->polar(*engine_, index, polar[next_polar], measure_polar());
     }
     if (snapshot) outputs_->snapshot(*engine_, tau);
+    if (row || polar_due || snapshot) memory_mark("output step (samples held)");
     // This step's contact samples have been used: freed, they do not add to the peak memory of
     // a checkpoint that follows (~450 bytes per particle).
     if (row || polar_due || snapshot) engine_->free_samples();
@@ -155,6 +168,7 @@ void Simulation::run_phase(size_t index, std::int64_t first_step) {
   progress(index, std::min<std::int64_t>(k + 1, p.steps), p.steps, NAN, true);
   outputs_->particles(*engine_, ps.name);
   checkpointer_->at_phase_end(*engine_, index);
+  if (!opt_.quiet) log_phase_done(ps.name, std::min<std::int64_t>(k + 1, p.steps) - first_step, wall_begin);
   if (checkpointer_->stop_requested()) checkpointer_->throw_interrupted(*engine_);
 }
 

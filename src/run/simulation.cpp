@@ -5,6 +5,7 @@
 #include <cstdlib>
 
 #include "pardem/core/log.hpp"
+#include "pardem/core/memory.hpp"
 #include "pardem/run/initial_state.hpp"
 
 namespace pardem {
@@ -21,6 +22,7 @@ Simulation::Simulation(const Comm& comm, io::Job job, RunOptions options)
   if (opt_.restart.empty() && !job_.particles.start_from.empty())
     refuse_input_among_outputs(comm_, output_dir(), job_.particles.start_from, job_.locate("particles.start_from"));
   InitialState init = initial_state(comm_, job_, opt_.restart, progress_, step, time);
+  memory_mark("initial state");
   last_read_ = init.read;
   totals_ = particle_totals(comm_, init.rows);
   derived_ = derive_physics(job_, totals_, opt_.force_general_kernel);
@@ -42,6 +44,7 @@ Simulation::Simulation(const Comm& comm, io::Job job, RunOptions options)
                                      std::move(init.rows), std::move(init.records),
                                      progress_.resume.from_checkpoint ? EngineStart::Resume : EngineStart::Fresh);
   engine_->set_clock(step, time);
+  memory_mark("engine built (rows moved in, first rebuild)");
   engine_->timers().add(Section::IO, last_read_.seconds);
   checkpointer_ = std::make_unique<Checkpointer>(comm_, job_, output_dir(), opt_.write_files, opt_.quiet, progress_,
                                                  engine_->timers());

@@ -2,7 +2,8 @@
 // bit, as the uninterrupted run, and continues its time series with identical rows (contact
 // classes, stress...) - on the same rank count and on more ranks than wrote the checkpoint
 // (1 -> 1, 1 -> 2, 1 -> 3 and 2 -> 4 under np 1, 2, 3, 4), from checkpoints in the middle of
-// phases, at the relax/loading boundary (tau = 0) and at the loading/unloading boundary (tau = 0.5).
+// phases, at the relax/loading boundary (tau = 0) and at the loading/unloading boundary (tau = 0.5),
+// with the contact records sent to their owners in one round or in many.
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
@@ -127,7 +128,11 @@ TEST(Restart, ContinuesBitwiseOnAnyRankCount) {
       ASSERT_EQ(std::system(("rm -rf " + out + " && cp -r " + dir + "/full " + out).c_str()), 0);
     }
     world.barrier();
+    // Every other restart sends the checkpoint's contact records to their owners in rounds of 7
+    // (engine_rows.cpp; 2^18 in a run): many rounds, more on some ranks than on others.
+    if (k % 2 == 1) setenv("PARDEM_TEST_RECORD_ROUND", "7", 1);
     const auto continued = run(MPI_COMM_WORLD, job, out, out + "/" + points[k]);
+    unsetenv("PARDEM_TEST_RECORD_ROUND");
     if (!world.root()) continue;
     // (EXPECT and continue, not ASSERT: the root leaving the loop would hang the other ranks in
     // the next restart's collectives.)

@@ -19,4 +19,20 @@ size_t bytes_of(const std::vector<std::vector<T>>& v) {
   return n;
 }
 
+// Resizes v to n elements; when n exceeds its capacity it reserves 1/16 more instead of letting
+// the standard library double it. The particle arrays and the force loop's scratch grow by a few
+// ghosts or arrivals at a rebuild: doubled, they held twice their bytes for the rest of the run
+// (N = 1e7 on 2 ranks: store 584 and force scratch 391 bytes per particle for 292 and 192).
+// With PARDEM_MEMORY_TRACE set in the environment, logs this process's resident memory and its
+// peak so far (VmRSS, VmHWM of /proc/self/status) at `where`: the points of a run where the peak
+// can grow (the start, rebuilds, output steps, checkpoints), to find which one sets it. Nothing
+// without the variable. (src/core/memory.cpp)
+void memory_mark(const char* where);
+
+template <class T>
+void resize_sparingly(std::vector<T>& v, size_t n) {
+  if (n > v.capacity()) v.reserve(n + n / 16);
+  v.resize(n);
+}
+
 }  // namespace pardem

@@ -200,6 +200,7 @@ class Engine {
   void finish_probe() const;  // waits for reduce_probe()'s reduction, if one is under way
   void maybe_rebalance();
   void forces(bool record, double spring_dt, bool kick);
+  void reserve_samples();
   bool rebuild_due(double max_displacement) const;
   void check_step(const std::array<double, 6>& red, const std::array<double, 6>& mine, double max_step);
   [[noreturn]] void stop_numerical(bool mine, const std::string& message);

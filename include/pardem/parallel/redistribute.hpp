@@ -16,7 +16,7 @@ namespace pardem {
 // all when they already are, as on one rank) and received straight into the result: a
 // checkpoint's temporaries are what sets the peak memory of a run.
 template <class T, class Dest>
-std::vector<T> send_rows(const Comm& comm, const std::vector<T>& rows, Dest dest) {
+std::vector<T> send_rows(const Comm& comm, const std::vector<T>& rows, Dest dest, std::vector<T>* consumed = nullptr) {
   const size_t p = static_cast<size_t>(comm.size());
   std::vector<int> to(rows.size());
   std::vector<size_t> count(p, 0);
@@ -35,6 +35,9 @@ std::vector<T> send_rows(const Comm& comm, const std::vector<T>& rows, Dest dest
     for (size_t k = 0; k < rows.size(); ++k) packed[at[static_cast<size_t>(to[k])]++] = rows[k];
   }
   std::vector<int>().swap(to);
+  // The caller's rows, when it gives them up, are freed once they are grouped (not held beside
+  // the buffer and the result).
+  if (consumed && !grouped) std::vector<T>().swap(*consumed);
   std::vector<std::int64_t> send_bytes(p);
   for (size_t r = 0; r < p; ++r) send_bytes[r] = static_cast<std::int64_t>(count[r] * sizeof(T));
   const std::vector<std::int64_t> recv_bytes = comm.alltoall_counts(send_bytes);
@@ -45,16 +48,23 @@ std::vector<T> send_rows(const Comm& comm, const std::vector<T>& rows, Dest dest
                        recv_bytes);
   return got;
 }
+// The same, for rows the caller gives up (moved in): they are freed as soon as they are grouped.
+template <class T, class Dest>
+std::vector<T> send_rows(const Comm& comm, std::vector<T>&& rows, Dest dest) {
+  std::vector<T> mine = std::move(rows);
+  std::vector<T> got = send_rows(comm, mine, dest, &mine);
+  std::vector<T>().swap(mine);
+  return got;
+}
 
-// Rows with ids 0..n-1 spread anyhow over the ranks -> this rank's block [begin, end), in id order.
+// This rank's block [begin, end) of rows with ids 0..n-1, received, into id order in place (a
+// cycle per misplaced row), not into a second copy.
 template <class T>
-std::vector<T> rows_to_id_blocks(const Comm& comm, const std::vector<T>& rows, std::int64_t n) {
+std::vector<T> in_id_order(const Comm& comm, std::vector<T> got, std::int64_t n) {
   const int p = comm.size();
-  std::vector<T> got = send_rows(comm, rows, [&](const T& r) { return block_of(r.id, n, p); });
   const std::int64_t begin = block_begin(n, p, comm.rank());
   if (static_cast<std::int64_t>(got.size()) != block_begin(n, p, comm.rank() + 1) - begin)
     throw std::runtime_error("rows are not the ids 0..N-1");
-  // Into id order in place (a cycle per misplaced row), not into a second copy.
   for (size_t k = 0; k < got.size(); ++k) {
     while (true) {
       const std::int64_t slot = static_cast<std::int64_t>(got[k].id) - begin;
@@ -66,6 +76,19 @@ std::vector<T> rows_to_id_blocks(const Comm& comm, const std::vector<T>& rows, s
     }
   }
   return got;
+}
+
+// Rows with ids 0..n-1 spread anyhow over the ranks -> this rank's block [begin, end), in id order.
+template <class T>
+std::vector<T> rows_to_id_blocks(const Comm& comm, const std::vector<T>& rows, std::int64_t n) {
+  const int p = comm.size();
+  return in_id_order(comm, send_rows(comm, rows, [&](const T& r) { return block_of(r.id, n, p); }), n);
+}
+// The same for rows the caller gives up (moved in): freed once grouped for sending.
+template <class T>
+std::vector<T> rows_to_id_blocks(const Comm& comm, std::vector<T>&& rows, std::int64_t n) {
+  const int p = comm.size();
+  return in_id_order(comm, send_rows(comm, std::move(rows), [&](const T& r) { return block_of(r.id, n, p); }), n);
 }
 
 }  // namespace pardem

@@ -61,7 +61,7 @@ struct ParticleStore {
   bool owned(Index i) const { return i < n_owned; }
 
   void resize(Index n) {
-    visit([n](auto& field, unsigned) { field.resize(static_cast<size_t>(n)); });
+    visit([n](auto& field, unsigned) { resize_sparingly(field, static_cast<size_t>(n)); });
   }
   void drop_ghosts() { resize(n_owned); }
   // Bytes held by the fields (owned and ghost particles, and the vectors' spare capacity).
