@@ -79,7 +79,8 @@ def test_no_other_reader(src, sources):
                "tools/pardem_tools/snapshot.py": "snapshots", "tools/pardem_tools/runs.py": "checkpoints",
                "tools/pardem_tools/jamming.py": "checkpoints", "tools/compare-outputs": "any output, bitwise",
                "tools/bench/minimize_table.py": "a checkpoint", "tools/bench/halo_scaling.py": "a checkpoint's box",
-               "tools/bench/gas_check.py": "checkpoints' positions"}
+               "tools/bench/gas_check.py": "checkpoints' positions",
+               "tools/bench/ten_million.py": "a checkpoint's particles, for LAMMPS"}
     found = {os.path.relpath(p, src) for p, text in sources("tools") if re.search(r"h5py\.File\(", text)}
     assert found == set(allowed), found ^ set(allowed)
 
