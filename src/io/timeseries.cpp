@@ -143,11 +143,17 @@ void TimeSeriesWriter::append(const std::vector<double>& values) {
   H5Fflush(file_, H5F_SCOPE_GLOBAL);
 }
 
+// (A restart into a folder whose series another restart from the same checkpoint began finds the
+// header there with no row left before the checkpoint's step: it is written again.)
 void TimeSeriesWriter::write_attribute(const std::string& name, const std::string& value) {
+  if (H5Aexists(file_, name.c_str()) > 0) H5Adelete(file_, name.c_str());
   string_attribute(file_, name, value);
 }
 
-void TimeSeriesWriter::write_attribute(const std::string& name, double value) { double_attribute(file_, name, value); }
+void TimeSeriesWriter::write_attribute(const std::string& name, double value) {
+  if (H5Aexists(file_, name.c_str()) > 0) H5Adelete(file_, name.c_str());
+  double_attribute(file_, name, value);
+}
 
 void TimeSeriesWriter::write_polar(int index, const std::vector<std::pair<std::string, double>>& attributes,
                                    const std::vector<std::pair<std::string, std::vector<double>>>& datasets) {

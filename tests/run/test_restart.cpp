@@ -151,4 +151,16 @@ TEST(Restart, ContinuesBitwiseOnAnyRankCount) {
           << "time series dataset " << series[d].first << " after restart from " << points[k];
     }
   }
+  // A restart into another folder, twice from the same checkpoint: the second finds the time
+  // series the first began, with no row before the checkpoint's step, and writes it again.
+  for (int twice = 0; twice < 2; ++twice) {
+    const auto again = run(MPI_COMM_WORLD, job, dir + "/elsewhere", dir + "/full/checkpoint-relax.h5");
+    if (!world.root()) continue;
+    EXPECT_EQ(again.size(), reference.size());
+    if (again.size() != reference.size()) continue;
+    size_t differ = 0;
+    for (size_t q = 0; q < reference.size(); ++q)
+      differ += std::memcmp(&again[q], &reference[q], sizeof(ParticleState)) != 0;
+    EXPECT_EQ(differ, 0u) << "restart " << twice + 1 << " into another folder";
+  }
 }
