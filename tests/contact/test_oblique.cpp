@@ -123,6 +123,24 @@ Deviation compare(const std::string& dir, Law law, const co::Point (&curve)[K], 
   return d;
 }
 
+// The three curves of one law, from `from_deg` on; the largest deviations printed.
+struct Curves {
+  Deviation et, w, th;
+};
+Curves compare_curves(const std::string& dir, Law law, double from_deg) {
+  Curves c;
+  c.et = compare(dir, law, co::kTangentialRestitution, &Rebound::tangential_restitution, "e_t", from_deg);
+  c.w = compare(dir, law, co::kAngularVelocity, &Rebound::angular_velocity, "omega", from_deg);
+  c.th = compare(dir, law, co::kReboundAngle, &Rebound::rebound_angle_deg, "theta", from_deg);
+  std::printf(
+      "%s from %.0f degrees, largest deviations: e_t %.4f at %.1f deg, omega %.2f rad/s at %.1f deg, "
+      "rebound angle %.3f deg at %.1f deg\n",
+      law == Law::Linear ? "linear" : "Hertz-Mindlin", from_deg, c.et.worst, c.et.at, c.w.worst, c.w.at, c.th.worst,
+      c.th.at);
+  return c;
+}
+constexpr double kLargestSpin = 616.5;  // |omega| at the benchmark curve's peak (rad/s)
+
 class Oblique : public ::testing::Test {
  protected:
   void SetUp() override { dir_ = test::scratch_dir("oblique"); }
@@ -135,18 +153,11 @@ class Oblique : public ::testing::Test {
 // its largest value (12 rad/s), the rebound angle within 1.5 degrees, at all 13 angles of each
 // curve; measured 0.012, 8.9 rad/s and 1.2 degrees (PARDEM_TEST_VERBOSE=1 prints each point).
 TEST_F(Oblique, HertzMindlinFollowsTheBenchmarkCurves) {
-  const Deviation et =
-      compare(dir_, Law::HertzMindlin, co::kTangentialRestitution, &Rebound::tangential_restitution, "e_t");
-  const Deviation w = compare(dir_, Law::HertzMindlin, co::kAngularVelocity, &Rebound::angular_velocity, "omega");
-  const Deviation th = compare(dir_, Law::HertzMindlin, co::kReboundAngle, &Rebound::rebound_angle_deg, "theta");
-  std::printf(
-      "Hertz-Mindlin, largest deviations: e_t %.4f at %.1f deg, omega %.2f rad/s at %.1f deg, rebound "
-      "angle %.3f deg at %.1f deg\n",
-      et.worst, et.at, w.worst, w.at, th.worst, th.at);
-  EXPECT_LT(std::abs(et.worst), 0.02);
-  EXPECT_LT(std::abs(w.worst), 0.02 * 616.5);
-  EXPECT_LT(std::abs(th.worst), 1.5);
-  for (const Deviation& d : {et, w, th}) EXPECT_LT(d.normal_restitution, 1e-3);  // the wall's problem
+  const Curves c = compare_curves(dir_, Law::HertzMindlin, 0.0);
+  EXPECT_LT(std::abs(c.et.worst), 0.02);
+  EXPECT_LT(std::abs(c.w.worst), 0.02 * kLargestSpin);
+  EXPECT_LT(std::abs(c.th.worst), 1.5);
+  for (const Deviation& d : {c.et, c.w, c.th}) EXPECT_LT(d.normal_restitution, 1e-3);  // the wall's problem
 }
 
 // The linear law with the material's stiffness ratio follows the curves from 10 degrees on less
@@ -156,18 +167,11 @@ TEST_F(Oblique, HertzMindlinFollowsTheBenchmarkCurves) {
 // sqrt(3.5 kt/kn) = 1.75 times the normal frequency, where Hertz-Mindlin's S_t grows from zero with
 // S_n: e_t 0.81 against 0.95, omega -64 against -19 rad/s. That point is checked to be that far off.
 TEST_F(Oblique, LinearLawFollowsTheBenchmarkCurvesFromTenDegrees) {
-  const Deviation et =
-      compare(dir_, Law::Linear, co::kTangentialRestitution, &Rebound::tangential_restitution, "e_t", 9.0);
-  const Deviation w = compare(dir_, Law::Linear, co::kAngularVelocity, &Rebound::angular_velocity, "omega", 9.0);
-  const Deviation th = compare(dir_, Law::Linear, co::kReboundAngle, &Rebound::rebound_angle_deg, "theta", 9.0);
-  std::printf(
-      "linear from 10 degrees, largest deviations: e_t %.4f at %.1f deg, omega %.2f rad/s at %.1f deg, "
-      "rebound angle %.3f deg at %.1f deg\n",
-      et.worst, et.at, w.worst, w.at, th.worst, th.at);
-  EXPECT_LT(std::abs(et.worst), 0.035);
-  EXPECT_LT(std::abs(w.worst), 0.05 * 616.5);
-  EXPECT_LT(std::abs(th.worst), 1.5);
-  for (const Deviation& d : {et, w, th}) EXPECT_LT(d.normal_restitution, 1e-3);
+  const Curves c = compare_curves(dir_, Law::Linear, 9.0);
+  EXPECT_LT(std::abs(c.et.worst), 0.035);
+  EXPECT_LT(std::abs(c.w.worst), 0.05 * kLargestSpin);
+  EXPECT_LT(std::abs(c.th.worst), 1.5);
+  for (const Deviation& d : {c.et, c.w, c.th}) EXPECT_LT(d.normal_restitution, 1e-3);
   const Rebound at5 = impact(dir_, Law::Linear, co::kTangentialRestitution[0].angle_deg);
   EXPECT_LT(at5.tangential_restitution, co::kTangentialRestitution[0].value - 0.1);
 }

@@ -81,6 +81,16 @@ def run(cmd: list[str], cwd: Path, logfile: Path, env: dict, timeout: float) -> 
     return rc, text
 
 
+def machine() -> str:
+    """The `lscpu` model and vector flags, and the CPU count: quoted with every timing."""
+    import re
+    out = subprocess.run(["lscpu"], capture_output=True, text=True).stdout
+    model = re.search(r"Model name:\s*(.*)", out)
+    flags = re.search(r"Flags:\s*(.*)", out)
+    keep = [f for f in (flags.group(1).split() if flags else []) if f.startswith(("avx", "fma", "sse4"))]
+    return f"{model.group(1).strip() if model else '?'} ({' '.join(keep)}), {os.cpu_count()} CPUs"
+
+
 def tail(text: str, n: int = 8) -> str:
     return "\n".join("    " + line for line in text.strip().splitlines()[-n:])
 

@@ -25,7 +25,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from bench_common import mpi_env
+from bench_common import machine, mpi_env
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -71,14 +71,6 @@ tau_end = 0.5
 
 
 NOREAD = SERVO + "stress_every = 1000000000\n"
-
-
-def machine() -> str:
-    out = subprocess.run(["lscpu"], capture_output=True, text=True).stdout
-    model = re.search(r"Model name:\s*(.*)", out)
-    flags = re.search(r"Flags:\s*(.*)", out)
-    keep = [f for f in (flags.group(1).split() if flags else []) if f.startswith(("avx", "fma", "sse4"))]
-    return f"{model.group(1).strip() if model else '?'} ({' '.join(keep)}), {subprocess.run(['nproc'], capture_output=True, text=True).stdout.strip()} CPUs"
 
 
 def case_command(binary: str, job: Path, ranks: int, out: Path, cpu: int | None = None) -> list[str]:

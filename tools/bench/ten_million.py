@@ -18,13 +18,13 @@ DIR is the output folder of `mpirun -np 2 pardem-mpi tools/bench/jobs/ten-millio
 import argparse
 import json
 import os
-import platform
 import re
 import subprocess
 import sys
 import time
 from pathlib import Path
 
+from bench_common import machine
 from pardem_tools.mpienv import env  # tools/bench/pardem_tools: a link to tools/pardem_tools
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -43,17 +43,6 @@ def run(cmd, logfile, cwd=None):
     with open(logfile, "w") as f:
         rc = subprocess.call(["/usr/bin/time", "-v"] + cmd, stdout=f, stderr=subprocess.STDOUT, cwd=cwd, env=env())
     return rc, time.time() - t0, Path(logfile).read_text(errors="replace")
-
-
-def machine():
-    model = flags = ""
-    for line in subprocess.run(["lscpu"], capture_output=True, text=True).stdout.splitlines():
-        if line.startswith("Model name:"):
-            model = line.split(":", 1)[1].strip()
-        if line.startswith("Flags:"):
-            f = line.split(":", 1)[1].split()
-            flags = " ".join(x for x in f if x.startswith(("avx", "fma")))
-    return {"host": platform.node(), "cpu": model, "flags": flags, "cores": os.cpu_count()}
 
 
 def save(part, value):
@@ -275,9 +264,9 @@ def mem_text(m):
 
 def cmd_report(_args):
     d = json.loads(JSON.read_text())
-    m = d.get("machine", {})
+    m = d.get("machine", "")
     out = ["# N = 1e7 on one 2-core machine (issue 32)", "",
-           f"Machine: {m.get('cpu')} ({m.get('flags')}), {m.get('cores')} cores. Written by "
+           f"Machine: {m}. Written by "
            "`tools/bench/ten_million.py report` from tools/bench/results/ten-million.json; the commands are in "
            "the script's usage.", ""]
     r = d.get("restart")
