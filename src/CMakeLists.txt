@@ -65,7 +65,7 @@ pardem_module(contact DEPENDS core)
 pardem_module(integrate DEPENDS particles box)
 pardem_module(forces DEPENDS contact neighbors integrate)
 pardem_module(analysis DEPENDS parallel forces)
-pardem_module(engine DEPENDS decomposition halo neighbors forces integrate)
+pardem_module(engine DEPENDS decomposition halo neighbors forces integrate analysis)
 pardem_module(io DEPENDS core parallel particles contact LIBRARIES pardem_hdf5
               PRIVATE_LIBRARIES tomlplusplus::tomlplusplus)
 pardem_module(minimize DEPENDS core parallel LIBRARIES PkgConfig::PETSC)

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "pardem/core/constants.hpp"
+#include "pardem/core/error.hpp"
 
 namespace pardem {
 
@@ -82,14 +83,14 @@ GlobalQuantities from_sums(const std::vector<ExactAccumulator>& acc, const std::
 
 // Fractions of weak/strong and sliding/sticking contacts: they need the global mean normal
 // force, so a second (integer) reduction.
-void add_contact_classes(const Comm& comm, const ParticleStore& s, const std::vector<ContactSample>& samples,
-                         const AnalysisContext& ctx, GlobalQuantities& g) {
+void add_contact_classes(const Comm& comm, const ContactTally& tally, const AnalysisContext& ctx, GlobalQuantities& g) {
   std::vector<std::int64_t> cls(4, 0);  // wsl, ssl, wst, sst
-  for (const ContactSample& c : samples) {
-    if (!s.owned(c.lo)) continue;
-    const bool strong = !(c.fn < g.mean_fn);
-    const bool sliding = !ctx.friction || c.sliding;
-    ++cls[(sliding ? 0 : 2) + (strong ? 1 : 0)];
+  const std::vector<double>& fn = tally.normal_forces();
+  const std::vector<std::uint8_t>& sliding = tally.sliding();
+  for (size_t k = 0; k < fn.size(); ++k) {
+    const bool strong = !(fn[k] < g.mean_fn);
+    const bool slides = !ctx.friction || sliding[k] != 0;
+    ++cls[(slides ? 0 : 2) + (strong ? 1 : 0)];
   }
   comm.sum_inplace(cls);
   if (g.contacts > 0) {
@@ -103,27 +104,21 @@ void add_contact_classes(const Comm& comm, const ParticleStore& s, const std::ve
 
 }  // namespace
 
-GlobalQuantities compute_global(const Comm& comm, const ParticleStore& s, const std::vector<ContactSample>& samples,
+GlobalQuantities compute_global(const Comm& comm, const ParticleStore& s, const ContactTally& tally,
                                 const AnalysisContext& ctx) {
   std::vector<ExactAccumulator> acc(kChannels);
   std::vector<std::int64_t> cnt(3, 0);  // particles, contacts, rattlers
-  std::vector<int> z(static_cast<size_t>(s.n_owned), 0);
-
-  for (const ContactSample& c : samples) {
-    if (s.owned(c.lo)) ++z[c.lo];
-    if (s.owned(c.hi)) ++z[c.hi];
-    if (!s.owned(c.lo)) continue;  // counted by the rank owning lo
-    ++cnt[1];
-    const Vec3 f = c.fn * c.n + c.ft;  // force on lo from hi
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) {
-        acc[kStress + 3 * a + b].add(f[a] * c.d[b]);
-        acc[kFabric + 3 * a + b].add((sphere_volume(s.radius[c.lo]) + sphere_volume(s.radius[c.hi])) * c.n[a] * c.n[b]);
-      }
-    acc[kSumFn].add(c.fn);
-    acc[kEelN].add(contact::normal_energy(ctx.law, c.delta, s.radius[c.lo], s.radius[c.hi]));
-    if (ctx.friction) acc[kEelT].add(contact::tangential_energy(ctx.law, c.xi.squaredNorm(), c.delta, s.radius[c.lo], s.radius[c.hi]));
+  const std::vector<int>& z = tally.contacts_of_owned();
+  if (z.size() != static_cast<size_t>(s.n_owned)) throw Error("internal: the analysis needs a recorded evaluation");
+  using T = ContactTally;
+  for (int k = 0; k < 9; ++k) {
+    acc[kStress + k] = tally.sums()[T::kStress + k];
+    acc[kFabric + k] = tally.sums()[T::kFabric + k];
   }
+  acc[kSumFn] = tally.sums()[T::kSumFn];
+  acc[kEelN] = tally.sums()[T::kElasticNormal];
+  acc[kEelT] = tally.sums()[T::kElasticTangential];
+  cnt[1] = tally.contacts();
   const int zmin = ctx.friction ? 2 : 4;  // rattlers: fewer contacts than this (physics.md 5)
   std::vector<std::int64_t> zc(2, 0);     // contacts of non-rattlers, non-rattlers
   for (Index i = 0; i < s.n_owned; ++i) {
@@ -151,29 +146,17 @@ GlobalQuantities compute_global(const Comm& comm, const ParticleStore& s, const 
   comm.sum_inplace(cnt);
 
   GlobalQuantities g = from_sums(acc, cnt, ctx);
-  add_contact_classes(comm, s, samples, ctx, g);
+  add_contact_classes(comm, tally, ctx, g);
   return g;
 }
 
-PolarDistribution compute_polar(const Comm& comm, const ParticleStore& s, const std::vector<ContactSample>& samples,
-                                const AnalysisContext& ctx) {
+PolarDistribution compute_polar(const Comm& comm, const ContactTally& tally) {
   constexpr int B = PolarDistribution::kBins;
+  static_assert(B == ContactTally::kPolarBins, "the tally's bins are the distribution's");
   PolarDistribution pd;
-  std::vector<ExactAccumulator> acc(2 * B);
-  std::vector<std::int64_t> cnt(B, 0);
+  std::vector<ExactAccumulator> acc = tally.polar_sums();
+  std::vector<std::int64_t> cnt(tally.polar_count().begin(), tally.polar_count().end());
   const double width = kPi / B;
-  for (const ContactSample& c : samples) {
-    if (!s.owned(c.lo)) continue;
-    const double theta = std::acos(std::max(-1.0, std::min(1.0, c.n[2])));
-    int b = static_cast<int>(theta / width);
-    if (b >= B) b = B - 1;
-    const double mob = (ctx.friction && ctx.law.mu > 0 && c.fn > 0) ? c.ft.norm() / (ctx.law.mu * c.fn) : 0.0;
-    for (int bin : {b, B - 1 - b}) {  // n and -n
-      ++cnt[bin];
-      acc[bin].add(c.fn);
-      acc[B + bin].add(mob);
-    }
-  }
   comm.sum_inplace(acc);
   comm.sum_inplace(cnt);
   std::int64_t total = 0;

@@ -26,13 +26,13 @@ Engine::Engine(const Comm& comm, const EngineConfig& config, std::unique_ptr<Dec
   halo_ = std::make_unique<Halo>(comm_, *dec_);
   list_.rolling = config_.law.rolling.on();  // (the list keeps rolling and torsion springs)
   total_particles_ = comm_.sum(static_cast<std::int64_t>(rows.size()));
-  fill_store(rows);
-  std::vector<ParticleRow>().swap(rows);
+  fill_store(std::move(rows));
   if (start == EngineStart::Resume) {
     records_ = records_to_owners(records);
     std::vector<HistoryRecord>().swap(records);
     records_pending_ = true;
   }
+  memory_mark("engine: rows and records with their owners");
   // A checkpoint brings the keys, reference positions and forces of its step: reusing them (not
   // recomputing) is what makes a restart continue bit for bit.
   rebuild(start == EngineStart::Fresh, true);
@@ -44,9 +44,25 @@ Engine::~Engine() { finish_probe(); }  // (a reduction under way ends before its
 void Engine::rebuild() { rebuild(true, true); }
 
 void Engine::rebuild(bool new_keys, bool migrate) {
-  if (!records_pending_) {  // (after rows were read, records_ already holds their contacts)
-    records_.clear();
-    extract_history(list_, store_, records_);
+  if (list_.rolling) {
+    rebuild_with(records_, new_keys, migrate);
+    return;
+  }
+  // Without rolling resistance a rebuild carries compact records (SpringRecord, 40 bytes, not 72):
+  // the contacts read with the rows or moved by a decomposition switch are converted first.
+  std::vector<SpringRecord> springs;
+  if (records_pending_) {
+    springs = spring_records(records_);
+    std::vector<HistoryRecord>().swap(records_);
+  }
+  rebuild_with(springs, new_keys, migrate);
+}
+
+template <class R>
+void Engine::rebuild_with(std::vector<R>& records, bool new_keys, bool migrate) {
+  if (!records_pending_) {  // (after rows were read, `records` already holds their contacts)
+    records.clear();
+    extract_history(list_, store_, records);
   }
   // The list's history is in the records now, and build_pair_list makes a new list: freed here, it
   // is not held beside the records, their sort and the candidate pairs (a rebuild's peak memory).
@@ -57,7 +73,7 @@ void Engine::rebuild(bool new_keys, bool migrate) {
   store_.drop_ghosts();
   if (migrate) {
     ScopedTimer t(timers_, Section::Halo);
-    halo_->migrate(store_, records_);
+    halo_->migrate(store_, records);
   }
   ScopedTimer t(timers_, Section::Neighbors);
   if (new_keys) {
@@ -75,7 +91,8 @@ void Engine::rebuild(bool new_keys, bool migrate) {
     std::sort(order.begin(), order.end(), [&](Index a, Index b) { return store_.key[a] < store_.key[b]; });
     store_.permute_owned(order);
   }
-  sort_unique(records_);
+  sort_unique(records);
+  memory_mark("rebuild (records extracted, migrated and sorted)");
 
   std::array<double, 3> halo, begin, width;
   for (int a = 0; a < 3; ++a) {
@@ -88,9 +105,9 @@ void Engine::rebuild(bool new_keys, bool migrate) {
   }
   build_cells(store_, box_, cutoff_, begin, width, halo, cells_);
   NeighborStats stats;
-  build_pair_list(store_, box_, cells_, config_.skin, records_, list_, stats);
+  build_pair_list(store_, box_, cells_, config_.skin, records, list_, stats);
   memory_mark("rebuild (list built, records still held)");
-  std::vector<HistoryRecord>().swap(records_);  // in the list now; extracted again at the next rebuild
+  std::vector<R>().swap(records);  // in the list now; extracted again at the next rebuild
   ++rebuilds_;
   measure_work();
 }
@@ -100,52 +117,33 @@ void Engine::evaluate_forces(bool record) { forces(record, 0.0, false); }
 // spring_dt: the time over which the tangential springs grow (dt in a step, 0 when the forces of
 // the present state are evaluated without advancing it, e.g. at t = 0). kick: the step's closing
 // kick with dt = spring_dt, fused into the force loop's last pass (compute_forces).
-void Engine::forces(bool record, double spring_dt, bool kick) {
+void Engine::forces(bool record, double spring_dt, bool kick, bool inspect) {
   {
     ScopedTimer t(timers_, Section::Halo);
     halo_->forward(store_, config_.kernel.friction);
   }
   ScopedTimer t(timers_, Section::Pair);
-  if (record) reserve_samples();
+  // (room for the last evaluation's touching pairs and 2 % more: a step's new contacts do not
+  // exceed that; before any evaluation, one per list entry)
+  const size_t expected =
+      pairs_evaluated_ > 0 ? static_cast<size_t>(force_report_.touching * 1.02) + 256 : list_.size();
+  if (record) tally_.begin(store_, config_.law, std::min(expected, list_.size()));
   compute_forces(store_, list_, box_, config_.law, config_.damping, spring_dt, kick, config_.kernel, force_work_,
-                 record ? &samples_ : nullptr, force_report_, probe_now_ ? &probe_ : nullptr);
+                 Recording{record ? &tally_ : nullptr, inspect}, force_report_, probe_now_ ? &probe_ : nullptr);
   if (probe_now_) reduce_probe();
   probe_now_ = false;
-  samples_current_ = record;
+  tally_current_ = record;
   pairs_evaluated_ += static_cast<std::int64_t>(list_.size());
   work_max_sum_ += work_max_now_;
   work_mean_sum_ += work_mean_now_;
   pairs_touching_ += force_report_.touching;
 }
 
-// The samples are reserved at once (a regrowth holds the old and the new block together) for the
-// touching pairs expected: the last evaluation's count and 2 % more, which a step's new contacts do
-// not exceed; before any evaluation, one per list entry. A list entry is ~1.5-2 touching pairs in a
-// dense packing (skin 0.2), so reserving per entry held up to twice the samples' bytes, the largest
-// part of an output step's peak memory.
-void Engine::reserve_samples() {
-  std::vector<ContactSample>().swap(samples_);
-  const size_t entries = list_.size();
-  const size_t expected = pairs_evaluated_ > 0 ? static_cast<size_t>(force_report_.touching * 1.02) + 256 : entries;
-  samples_.reserve(std::min(expected, entries));
-}
+void Engine::record_without_advancing() { forces(true, 0.0, false, true); }
 
-void Engine::record_without_advancing() {
-  const std::vector<Vec3> f = store_.f, t = store_.t, xi = list_.xi, xr = list_.xr;
-  const std::vector<double> xo = list_.xo;
-  const std::vector<std::uint8_t> state = list_.state;
-  forces(true, 0.0, false);
-  store_.f = f;
-  store_.t = t;
-  list_.xi = xi;
-  list_.xr = xr;
-  list_.xo = xo;
-  list_.state = state;
-}
-
-void Engine::free_samples() {
-  std::vector<ContactSample>().swap(samples_);
-  samples_current_ = false;
+void Engine::free_tally() {
+  tally_.release();
+  tally_current_ = false;
 }
 
 // Rebuild when a pair that was beyond a_i + a_j + skin at the last rebuild could now touch:
@@ -187,10 +185,9 @@ StepVotes Engine::step(const Vec3& next_box, bool record, StepVotes votes) {
 
 std::vector<std::pair<const char*, std::int64_t>> Engine::memory() const {
   auto b = [](size_t n) { return static_cast<std::int64_t>(n); };
-  return {
-      {"store", b(store_.bytes())},       {"pair list", b(list_.bytes())},    {"force scratch", b(force_work_.bytes())},
-      {"samples", b(bytes_of(samples_))}, {"history", b(bytes_of(records_))}, {"cells", b(cells_.bytes())},
-      {"halo", b(halo_->bytes())}};
+  return {{"store", b(store_.bytes())}, {"pair list", b(list_.bytes())},    {"force scratch", b(force_work_.bytes())},
+          {"tally", b(tally_.bytes())}, {"history", b(bytes_of(records_))}, {"cells", b(cells_.bytes())},
+          {"halo", b(halo_->bytes())}};
 }
 
 void Engine::watch_stress(bool on) {

@@ -12,8 +12,10 @@
 
 namespace pardem {
 
-void Engine::fill_store(const std::vector<ParticleRow>& rows) {
-  const auto mine = send_rows(comm_, rows, [&](const ParticleRow& r) { return dec_->owner(r.pos); });
+// The rows are freed once grouped for sending (moved in): the caller's, the grouped and the received
+// copies beside the store were a restart's peak memory (4.1 GB per rank at N = 1e7 on 2 ranks).
+void Engine::fill_store(std::vector<ParticleRow>&& rows) {
+  const auto mine = send_rows(comm_, std::move(rows), [&](const ParticleRow& r) { return dec_->owner(r.pos); });
   store_.resize(static_cast<Index>(mine.size()));
   store_.n_owned = static_cast<Index>(mine.size());
   for (size_t k = 0; k < mine.size(); ++k) store_row(store_, static_cast<Index>(k), mine[k]);
@@ -92,23 +94,16 @@ std::vector<HistoryRecord> Engine::owned_contacts() const {
 }
 
 ContactSums Engine::contact_sums() const {
-  if (!samples_current_) throw Error("internal: contact_sums() needs a recorded force evaluation");
+  if (!tally_current_) throw Error("internal: contact_sums() needs a recorded force evaluation");
   std::vector<ExactAccumulator> acc(10);
-  std::int64_t contacts = 0;
-  for (const ContactSample& c : samples_) {
-    if (!store_.owned(c.lo)) continue;  // counted by the rank owning lo, as the analysis does
-    ++contacts;
-    acc[0].add(contact::normal_energy(config_.law, c.delta, store_.radius[c.lo], store_.radius[c.hi]));
-    const Vec3 f = c.fn * c.n + c.ft;  // force on lo from hi
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) acc[1 + 3 * a + b].add(f[a] * c.d[b]);
-  }
+  acc[0] = tally_.sums()[ContactTally::kElasticNormal];
+  for (int k = 0; k < 9; ++k) acc[1 + k] = tally_.sums()[ContactTally::kStress + k];
   comm_.sum_inplace(acc);
   ContactSums s;
   s.elastic_normal = acc[0].value();
   for (int a = 0; a < 3; ++a)
     for (int b = 0; b < 3; ++b) s.virial(a, b) = acc[1 + 3 * a + b].value();
-  s.contacts = comm_.sum(contacts);
+  s.contacts = comm_.sum(tally_.contacts());
   return s;
 }
 

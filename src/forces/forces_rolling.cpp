@@ -9,16 +9,16 @@ namespace pardem {
 
 using pair_detail::pair_loop_record;
 
-void rolling_loop(bool rec, ParticleStore& s, PairList& list, const Box& box, const contact::LawParams& law,
-                  const BackgroundDamping& bg, double dt, bool kick, ForceWorkspace& work,
-                  std::vector<ContactSample>* samples, ForceReport& report, StressProbe* probe) {
+void rolling_loop(Recording rec, ParticleStore& s, PairList& list, const Box& box, const contact::LawParams& law,
+                  const BackgroundDamping& bg, double dt, bool kick, ForceWorkspace& work, ForceReport& report,
+                  StressProbe* probe) {
   using contact::WithRollingTorsion;
   if (law.model == contact::Model::HertzMindlin)
     pair_loop_record(rec, s, list, box, WithRollingTorsion<contact::HertzMindlin<true, true>>(law, dt), bg, dt, kick,
-                     work, samples, report, probe);
+                     work, report, probe);
   else
     pair_loop_record(rec, s, list, box, WithRollingTorsion<contact::LinearSpringDashpot<true, true>>(law, dt), bg,
-                     dt, kick, work, samples, report, probe);
+                     dt, kick, work, report, probe);
 }
 
 }  // namespace pardem

@@ -181,7 +181,7 @@ __attribute__((always_inline)) inline void gather_group(int l, const PackedParti
 // prefetch of the separate arrays): -27 % at N = 9261 and -49 % at N = 250047, where the state no
 // longer fits the L3 and every miss waits for memory. A prefetch changes no value and cannot fault.
 constexpr size_t kAhead = 16;
-template <bool Friction>
+template <bool Friction, bool Sums = true>
 __attribute__((always_inline)) inline void prefetch_partner(const Index* hi, size_t k, size_t npairs,
                                                             const PackedParticle<Friction>* rec,
                                                             const PackedSums<Friction>* acc) {
@@ -189,7 +189,7 @@ __attribute__((always_inline)) inline void prefetch_partner(const Index* hi, siz
   const size_t j = static_cast<size_t>(hi[k]);
   __builtin_prefetch(rec + j);
   if constexpr (Friction) __builtin_prefetch(reinterpret_cast<const char*>(rec + j) + 64);
-  __builtin_prefetch(acc + j, 1);
+  if constexpr (Sums) __builtin_prefetch(acc + j, 1);  // (no sums when inspecting)
 }
 
 // The sums to the store (the same values: each started at zero and took the same additions in the
@@ -261,15 +261,18 @@ __attribute__((always_inline)) inline void add_lane(PackedSums<Friction>* acc, I
   }
 }
 
-// Lane l of the batch as the analysis's record of the contact (output steps only).
+// Lane l of the batch as the analysis's record of the contact (recording evaluations only). Its
+// spring is the lane's after this step (what the list gets, or would get when inspecting); without
+// friction, the list's.
+template <bool Friction>
 inline ContactSample lane_sample(const contact::BatchIn& in, const contact::BatchOut& out, int l, Index i, Index j,
-                                 const Vec3& spring) {
+                                 const Vec3& listed) {
   return {i,
           j,
           Vec3(in.d[0][l], in.d[1][l], in.d[2][l]),
           Vec3(out.n[0][l], out.n[1][l], out.n[2][l]),
           Vec3(out.ft[0][l], out.ft[1][l], out.ft[2][l]),
-          spring,
+          Friction ? Vec3(in.xi[0][l], in.xi[1][l], in.xi[2][l]) : listed,
           out.fn[l],
           out.delta[l],
           out.sliding[l] != 0};

@@ -30,7 +30,8 @@ struct SpringHistory {
       xo[k] = in.xo[l];
     }
   }
-  __attribute__((always_inline)) inline void clear(size_t k) const {
+  __attribute__((always_inline)) inline void end(size_t k, std::uint8_t* state) const {
+    state[k] = 0;
     xi[3 * k] = xi[3 * k + 1] = xi[3 * k + 2] = 0.0;
     if constexpr (Rolling) xr[3 * k] = xr[3 * k + 1] = xr[3 * k + 2] = xo[k] = 0.0;
   }
@@ -64,11 +65,32 @@ __attribute__((always_inline)) inline void probe_lanes(const Law& law, StressPro
 // contacts in the canonical order. No vector gather instructions: this CPU's are slower than plain
 // loads (measured); the records of each 4 touching pairs are transposed into the batch instead.
 // Law: the contact law as a type, chosen by compute_forces (kTangential: springs and torques).
-template <class Law, bool Record>
+// What an instance does besides the law: kForces (the step loop), kRecord (and each touching pair
+// to the sink), kInspect (only the sink, the probe and the report: nothing of the state changes).
+enum Mode { kForces, kRecord, kInspect };
+
+// The touching pairs of a recording evaluation, handed to the sink 256 at a time (32 KB).
+struct SampleChunk {
+  static constexpr int kSize = 256;
+  ContactSample c[kSize];
+  int n = 0;
+  __attribute__((always_inline)) inline void push(SampleSink* sink, const ParticleStore& s, const ContactSample& x) {
+    c[n++] = x;
+    if (n == kSize) flush(sink, s);
+  }
+  void flush(SampleSink* sink, const ParticleStore& s) {
+    if (n > 0) sink->take(s, c, static_cast<size_t>(n));
+    n = 0;
+  }
+};
+struct NoChunk {};
+
+template <class Law, Mode M>
 void pair_loop(ParticleStore& s, PairList& list, const Box& box, const Law& law,
                const BackgroundDamping& bg, double dt, bool kick, ForceWorkspace& work,
-               std::vector<ContactSample>* samples, ForceReport& report, StressProbe* probe) {
+               SampleSink* sink, ForceReport& report, StressProbe* probe) {
   constexpr bool Friction = Law::kTangential;
+  constexpr bool Record = M != kForces, Writes = M != kInspect;
   const Law kernel = law;  // (a local copy: the loop's stores cannot alias its parameters)
   using contact::kBatch;
   const size_t npairs = list.size();
@@ -78,26 +100,28 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const Law& law,
   std::uint8_t* __restrict state = list.state.data();
   const double lx = box.to_length(0), ly = box.to_length(1), lz = box.to_length(2);
   double worst = report.max_overlap_ratio;
-  std::int64_t touching = 0;
   contact::BatchIn in;
   contact::BatchOut out;
   alignas(64) Index si[kBatch], sj[kBatch];
   size_t slot[kBatch];
   int nb = 0;
   bool check_worst = true;
-  PackedSums<Friction>* __restrict acc = zeroed_sums<Friction>(static_cast<size_t>(s.size()), work.sums<Friction>());
+  PackedSums<Friction>* __restrict acc = Writes ? zeroed_sums<Friction>(s.size(), work.sums<Friction>()) : nullptr;
+  std::conditional_t<Record, SampleChunk, NoChunk> chunk;
   // Law on the batch's lanes, then the results to the particles in list order, lane by lane (a
   // particle may be in consecutive lanes), each as 4-wide additions (add_lane).
   auto scatter_lane = [&](int l, v4d vf, v4d vti, v4d vtj) __attribute__((always_inline)) {
     const size_t k = slot[l]; const Index i = si[l], j = sj[l];
-    add_lane<Friction>(acc, i, j, vf, vti, vtj);
-    springs.store(k, l, in);
-    state[k] = kTouching | (out.sliding[l] ? kSliding : 0);
+    if constexpr (Writes) {
+      add_lane<Friction>(acc, i, j, vf, vti, vtj);
+      springs.store(k, l, in);
+      state[k] = kTouching | (out.sliding[l] ? kSliding : 0);
+    }
     if (check_worst) track_worst(out.delta[l], std::min(in.ai[l], in.aj[l]), s.gid[i], s.gid[j], worst, report);
-    if constexpr (Record) samples->push_back(lane_sample(in, out, l, i, j, list.xi[k]));
+    if constexpr (Record) chunk.push(sink, s, lane_sample<Friction>(in, out, l, i, j, list.xi[k]));
   };
   auto flush = [&]() __attribute__((always_inline)) {
-    touching += nb;
+    report.touching += nb;
     contact::run_batch(kernel, nb, in, out);
     if (probe) probe_lanes(kernel, *probe, nb, in, out, si, s.n_owned);
     check_worst = contact::may_exceed(worst, nb, in, out);
@@ -114,7 +138,7 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const Law& law,
 
   for (size_t k = 0; k < npairs; ++k) {
     const size_t i = static_cast<size_t>(lo[k]), j = static_cast<size_t>(hi[k]);
-    prefetch_partner<Friction>(hi, k + kAhead, npairs, rec, acc);
+    prefetch_partner<Friction, Writes>(hi, k + kAhead, npairs, rec, acc);
     const PackedParticle<Friction>& pi = rec[i];
     const PackedParticle<Friction>& pj = rec[j];
     const double dx = static_cast<double>(static_cast<std::int64_t>(pi.p[0] - pj.p[0])) * lx;
@@ -123,10 +147,7 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const Law& law,
     const double r2 = (dx * dx + dy * dy) + dz * dz;
     const double R = pi.a + pj.a;
     if (!(r2 < R * R)) {
-      if (state[k]) {  // the contact opened: its history ends
-        state[k] = 0;
-        springs.clear(k);
-      }
+      if (Writes && state[k]) springs.end(k, state);  // the contact opened: its history ends
       continue;
     }
     slot[nb] = k;
@@ -143,20 +164,22 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const Law& law,
     for (int l = nb & ~3; l < nb; ++l) gather_lane<Friction>(l, rec[si[l]], rec[sj[l]], in);
     flush();
   }
-  report.finite = copy_out<Friction>(s, acc, bg, kick, dt);
+  if constexpr (Record) chunk.flush(sink, s);
+  report.finite = Writes ? copy_out<Friction>(s, acc, bg, kick, dt) : true;
   report.max_overlap_ratio = worst;
-  report.touching = touching;
 }
 
 template <class Law>
-void pair_loop_record(bool record, ParticleStore& s, PairList& list, const Box& box, const Law& law,
-                      const BackgroundDamping& bg, double dt, bool kick, ForceWorkspace& work,
-                      std::vector<ContactSample>* samples, ForceReport& report, StressProbe* probe) {
+void pair_loop_record(Recording rec, ParticleStore& s, PairList& list, const Box& box, const Law& law,
+                      const BackgroundDamping& bg, double dt, bool kick, ForceWorkspace& work, ForceReport& report,
+                      StressProbe* probe) {
   // The probe is a branch of the one loop: a copy of its own ran cold (servo-cost.md).
-  if (record)
-    pair_loop<Law, true>(s, list, box, law, bg, dt, kick, work, samples, report, probe);
+  if (rec.sink && rec.inspect)
+    pair_loop<Law, kInspect>(s, list, box, law, bg, dt, false, work, rec.sink, report, probe);
+  else if (rec.sink)
+    pair_loop<Law, kRecord>(s, list, box, law, bg, dt, kick, work, rec.sink, report, probe);
   else
-    pair_loop<Law, false>(s, list, box, law, bg, dt, kick, work, samples, report, probe);
+    pair_loop<Law, kForces>(s, list, box, law, bg, dt, kick, work, nullptr, report, probe);
 }
 
 }  // namespace pardem::pair_detail
@@ -164,10 +187,10 @@ void pair_loop_record(bool record, ParticleStore& s, PairList& list, const Box& 
 namespace pardem {
 // The Hertz-Mindlin variants (forces_hertz.cpp), and either law with rolling and torsion resistance
 // (forces_rolling.cpp: friction and dashpots on, zeros where the job has none).
-void rolling_loop(bool rec, ParticleStore& s, PairList& list, const Box& box, const contact::LawParams& law,
-                  const BackgroundDamping& bg, double dt, bool kick, ForceWorkspace& work,
-                  std::vector<ContactSample>* samples, ForceReport& report, StressProbe* probe);
-void hertz_loop(bool rec, ParticleStore& s, PairList& list, const Box& box, const contact::LawParams& law,
+void rolling_loop(Recording rec, ParticleStore& s, PairList& list, const Box& box, const contact::LawParams& law,
+                  const BackgroundDamping& bg, double dt, bool kick, ForceWorkspace& work, ForceReport& report,
+                  StressProbe* probe);
+void hertz_loop(Recording rec, ParticleStore& s, PairList& list, const Box& box, const contact::LawParams& law,
                 const BackgroundDamping& bg, double dt, bool kick, KernelChoice kernel, ForceWorkspace& work,
-                std::vector<ContactSample>* samples, ForceReport& report, StressProbe* probe);
+                ForceReport& report, StressProbe* probe);
 }  // namespace pardem

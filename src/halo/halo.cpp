@@ -51,7 +51,8 @@ void Halo::exchange(std::vector<std::vector<char>>& send, std::vector<std::vecto
   stats_.messages += static_cast<std::int64_t>(2 * n);
 }
 
-void Halo::migrate(ParticleStore& s, std::vector<HistoryRecord>& records) {
+template <class R>
+void Halo::migrate(ParticleStore& s, std::vector<R>& records) {
   const size_t n = nbr_.size();
   const int me = comm_.rank();
   std::vector<std::vector<char>> out(n), in(n), rout(n), rin(n);
@@ -77,17 +78,17 @@ void Halo::migrate(ParticleStore& s, std::vector<HistoryRecord>& records) {
     s.pack(i, kExchange, out[slot]);
   }
   // A record goes wherever one of its particles goes (possibly two places).
-  for (const HistoryRecord& r : records) {
+  for (const R& r : records) {
     int sa = -1, sb = -1;
     if (auto it = leaving.find(r.a); it != leaving.end()) sa = it->second;
     if (auto it = leaving.find(r.b); it != leaving.end()) sb = it->second;
     if (sa >= 0) {
       const char* p = reinterpret_cast<const char*>(&r);
-      rout[sa].insert(rout[sa].end(), p, p + sizeof(HistoryRecord));
+      rout[sa].insert(rout[sa].end(), p, p + sizeof(R));
     }
     if (sb >= 0 && sb != sa) {
       const char* p = reinterpret_cast<const char*>(&r);
-      rout[sb].insert(rout[sb].end(), p, p + sizeof(HistoryRecord));
+      rout[sb].insert(rout[sb].end(), p, p + sizeof(R));
     }
   }
   exchange(out, in, kTagMigrate);
@@ -102,11 +103,13 @@ void Halo::migrate(ParticleStore& s, std::vector<HistoryRecord>& records) {
     s.resize(at + static_cast<Index>(count));
     s.n_owned = at + static_cast<Index>(count);
     for (size_t q = 0; q < count; ++q) s.unpack(at + static_cast<Index>(q), kExchange, in[k].data() + q * bytes);
-    const size_t nrec = rin[k].size() / sizeof(HistoryRecord);
-    const HistoryRecord* rp = reinterpret_cast<const HistoryRecord*>(rin[k].data());
+    const size_t nrec = rin[k].size() / sizeof(R);
+    const R* rp = reinterpret_cast<const R*>(rin[k].data());
     records.insert(records.end(), rp, rp + nrec);
   }
 }
+template void Halo::migrate(ParticleStore& s, std::vector<HistoryRecord>& records);
+template void Halo::migrate(ParticleStore& s, std::vector<SpringRecord>& records);
 
 void Halo::build_ghosts(ParticleStore& s, const std::array<double, 3>& halo) {
   dec_.check_halo(halo);

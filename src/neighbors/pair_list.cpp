@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <numeric>
+#include <stdexcept>
 
 #include "pardem/neighbors/pair_list.hpp"
 
@@ -48,13 +49,14 @@ CellOrdered cell_ordered(const ParticleStore& s, const CellGrid& g, const std::v
 // Each particle's records as the lower id a: [first, last) of the sorted history, found in one
 // walk of the history along the particles sorted by id (a binary search per particle was 9 % of
 // the rebuild at N = 9261).
-std::vector<std::pair<size_t, size_t>> records_by_particle(const ParticleStore& s,
-                                                           const std::vector<HistoryRecord>& history) {
+using RecordRange = std::pair<std::uint32_t, std::uint32_t>;  // (a rank's records: fewer than 2^32)
+template <class R>
+std::vector<RecordRange> records_by_particle(const ParticleStore& s, const std::vector<R>& history) {
   const size_t n = static_cast<size_t>(s.size());
   std::vector<std::uint64_t> by_id(n);
   for (size_t i = 0; i < n; ++i) by_id[i] = static_cast<std::uint64_t>(s.gid[i]) << 32 | i;
   radix_sort(by_id, [](std::uint64_t v) { return v; });
-  std::vector<std::pair<size_t, size_t>> range(n);
+  std::vector<RecordRange> range(n);
   size_t h = 0, last = 0;
   for (size_t q = 0; q < n; ++q) {
     const GlobalId a = static_cast<GlobalId>(by_id[q] >> 32);
@@ -65,7 +67,7 @@ std::vector<std::pair<size_t, size_t>> records_by_particle(const ParticleStore& 
     while (h < history.size() && history[h].a < a) ++h;
     last = h;
     while (last < history.size() && history[last].a == a) ++last;
-    range[by_id[q] & 0xFFFFFFFFu] = {h, last};
+    range[by_id[q] & 0xFFFFFFFFu] = {static_cast<std::uint32_t>(h), static_cast<std::uint32_t>(last)};
     h = last;
   }
   return range;
@@ -142,20 +144,37 @@ std::vector<std::uint64_t> candidate_pairs(const CellGrid& g, const CellOrdered&
 
 }  // namespace
 
+template <class R>
 void build_pair_list(const ParticleStore& s, const Box& box, const CellGrid& g, double skin,
-                     const std::vector<HistoryRecord>& history, PairList& list, NeighborStats& stats) {
+                     const std::vector<R>& history, PairList& list, NeighborStats& stats) {
   const bool rolling = list.rolling;
+  if (rolling && !R::kRolling) throw std::logic_error("build_pair_list: rolling springs need HistoryRecords");
   list = PairList{};  // freed, then sized exactly below: a cleared list kept up to twice its entries
   list.rolling = rolling;
   const Index n = s.size();
   std::vector<Index> order(static_cast<size_t>(n));
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](Index x, Index y) { return s.key[x] < s.key[y]; });
-  std::vector<std::uint32_t> place(static_cast<size_t>(n));
-  for (size_t q = 0; q < order.size(); ++q) place[static_cast<size_t>(order[q])] = static_cast<std::uint32_t>(q);
+  {
+    // The pairs in canonical order: by the lower key's place, then the higher's.
+    std::vector<std::uint32_t> place(static_cast<size_t>(n));
+    for (size_t q = 0; q < order.size(); ++q) place[static_cast<size_t>(order[q])] = static_cast<std::uint32_t>(q);
+    std::int64_t candidates = 0;
+    std::vector<std::uint64_t> pairs = candidate_pairs(g, cell_ordered(s, g, place, skin), box, candidates);
+    std::vector<std::uint32_t>().swap(place);
+    radix_sort(pairs, [](std::uint64_t v) { return v; });
+    list.lo.resize(pairs.size());
+    list.hi.resize(pairs.size());
+    for (size_t k = 0; k < pairs.size(); ++k) {
+      list.lo[k] = order[pairs[k] >> 32];
+      list.hi[k] = order[pairs[k] & 0xFFFFFFFFu];
+    }
+    stats.candidates = candidates;
+  }  // (the candidates are freed before the springs are made: a rebuild's peak memory)
+  std::vector<Index>().swap(order);
   // A pair's lookup is a scan of the few records of its lower id (a), found once per particle.
-  const std::vector<std::pair<size_t, size_t>> range = records_by_particle(s, history);
-  auto lookup = [&](Index x, Index y) -> const HistoryRecord* {
+  const std::vector<RecordRange> range = records_by_particle(s, history);
+  auto lookup = [&](Index x, Index y) -> const R* {
     const bool xa = s.gid[x] < s.gid[y];
     const auto [first, last] = range[static_cast<size_t>(xa ? x : y)];
     const GlobalId b = xa ? s.gid[y] : s.gid[x];
@@ -163,40 +182,32 @@ void build_pair_list(const ParticleStore& s, const Box& box, const CellGrid& g, 
       if (history[q].b == b) return &history[q];
     return nullptr;
   };
-
-  // The pairs in canonical order: by the lower key's place, then the higher's.
-  std::int64_t candidates = 0;
-  std::vector<std::uint64_t> pairs = candidate_pairs(g, cell_ordered(s, g, place, skin), box, candidates);
-  radix_sort(pairs, [](std::uint64_t v) { return v; });
-  list.lo.reserve(pairs.size());
-  list.hi.reserve(pairs.size());
-  list.xi.reserve(pairs.size());
-  list.state.reserve(pairs.size());
+  const size_t np = list.lo.size();
+  list.xi.resize(np);
+  list.state.resize(np);
   if (rolling) {
-    list.xr.reserve(pairs.size());
-    list.xo.reserve(pairs.size());
+    list.xr.resize(np);
+    list.xo.resize(np);
   }
-  for (std::uint64_t p : pairs) {
-    const Index i = order[p >> 32], j = order[p & 0xFFFFFFFFu];
-    list.lo.push_back(i);
-    list.hi.push_back(j);
-    const HistoryRecord* r = lookup(i, j);
-    if (r) {
-      list.xi.push_back(s.gid[i] < s.gid[j] ? r->xi : Vec3(-r->xi));
-      list.state.push_back(r->state);
-    } else {
-      list.xi.push_back(Vec3::Zero());
-      list.state.push_back(0);
-    }
-    if (rolling) {
-      list.xr.push_back(r ? r->xr : Vec3::Zero());
-      list.xo.push_back(r ? r->xo : 0.0);
+  for (size_t k = 0; k < np; ++k) {
+    const Index i = list.lo[k], j = list.hi[k];
+    const R* r = lookup(i, j);
+    list.xi[k] = r ? (s.gid[i] < s.gid[j] ? r->xi : Vec3(-r->xi)) : Vec3::Zero();
+    list.state[k] = r ? r->state : 0;
+    if constexpr (R::kRolling) {
+      if (rolling) {
+        list.xr[k] = r ? r->xr : Vec3::Zero();
+        list.xo[k] = r ? r->xo : 0.0;
+      }
     }
   }
   stats.pairs = static_cast<std::int64_t>(list.size());
-  stats.candidates = candidates;
   stats.cells = static_cast<std::int64_t>(g.cell_begin.size()) - 1;
 }
+template void build_pair_list(const ParticleStore&, const Box&, const CellGrid&, double,
+                              const std::vector<HistoryRecord>&, PairList&, NeighborStats&);
+template void build_pair_list(const ParticleStore&, const Box&, const CellGrid&, double,
+                              const std::vector<SpringRecord>&, PairList&, NeighborStats&);
 
 HistoryRecord history_of(const PairList& list, const ParticleStore& s, size_t k) {
   const GlobalId gi = s.gid[list.lo[k]], gj = s.gid[list.hi[k]];
@@ -212,12 +223,22 @@ HistoryRecord history_of(const PairList& list, const ParticleStore& s, size_t k)
   return r;
 }
 
-void extract_history(const PairList& list, const ParticleStore& s, std::vector<HistoryRecord>& out) {
+template <class R>
+void extract_history(const PairList& list, const ParticleStore& s, std::vector<R>& out) {
   size_t touching = 0;  // (counted first: a growing vector would hold its old and new block together)
   for (size_t k = 0; k < list.size(); ++k) touching += (list.state[k] & kTouching) != 0;
   out.reserve(out.size() + touching);
-  for (size_t k = 0; k < list.size(); ++k)
-    if (list.state[k] & kTouching) out.push_back(history_of(list, s, k));
+  for (size_t k = 0; k < list.size(); ++k) {
+    if (!(list.state[k] & kTouching)) continue;
+    if constexpr (R::kRolling) {
+      out.push_back(history_of(list, s, k));
+    } else {
+      const GlobalId gi = s.gid[list.lo[k]], gj = s.gid[list.hi[k]];
+      out.push_back({std::min(gi, gj), std::max(gi, gj), gi < gj ? list.xi[k] : Vec3(-list.xi[k]), list.state[k]});
+    }
+  }
 }
+template void extract_history(const PairList&, const ParticleStore&, std::vector<HistoryRecord>&);
+template void extract_history(const PairList&, const ParticleStore&, std::vector<SpringRecord>&);
 
 }  // namespace pardem

@@ -22,12 +22,7 @@ EngineObjective::EngineObjective(Engine& engine, double margin) : engine_(engine
   // one particle; 2 more for contacts that form). The solver's unknowns are u / scale_ with
   // scale_ = 1 / sqrt(that bound): their Hessian is at most 1, so a unit step of a gradient
   // method is a stable one (TAO's first trial step, FIRE's time step).
-  const ParticleStore& s = engine_.store();
-  std::vector<int> z(static_cast<size_t>(s.n_owned), 0);
-  for (const ContactSample& c : engine_.samples()) {
-    if (s.owned(c.lo)) ++z[static_cast<size_t>(c.lo)];
-    if (s.owned(c.hi)) ++z[static_cast<size_t>(c.hi)];
-  }
+  const std::vector<int>& z = engine_.tally().contacts_of_owned();
   const std::int64_t local = z.empty() ? 0 : *std::max_element(z.begin(), z.end());
   const std::int64_t zmax = engine_.comm().max(local);
   scale_ = 1.0 / std::sqrt(2.0 * engine_.config().law.kn * static_cast<double>(std::max<std::int64_t>(zmax + 2, 6)));
@@ -66,18 +61,11 @@ double EngineObjective::evaluate(const double* u, double* gradient) {
 }
 
 void EngineObjective::measure() {
-  const ParticleStore& s = engine_.store();
-  const contact::LawParams& law = engine_.config().law;
-  std::vector<ExactAccumulator> acc(2);
-  std::int64_t count = 0;
-  for (const ContactSample& c : engine_.samples()) {
-    if (!s.owned(c.lo)) continue;  // each contact once: by the rank owning its lo particle
-    ++count;
-    acc[0].add(contact::normal_energy(law, c.delta, s.radius[c.lo], s.radius[c.hi]));
-    acc[1].add(c.fn);
-  }
+  // (each contact once: by the rank owning its lo particle; the tally's exact sums)
+  const ContactTally& tally = engine_.tally();
+  std::vector<ExactAccumulator> acc = {tally.sums()[ContactTally::kElasticNormal], tally.sums()[ContactTally::kSumFn]};
   engine_.comm().sum_inplace(acc);
-  contacts_ = engine_.comm().sum(count);
+  contacts_ = engine_.comm().sum(tally.contacts());
   energy_ = acc[0].value();
   force_scale_ = contacts_ > 0 ? acc[1].value() / static_cast<double>(contacts_) : 0.0;
 }

@@ -146,7 +146,7 @@ void Simulation::run_minimize(size_t index) {
     outputs_->row(*engine_, index, NAN, Vec3::Zero(), progress_.test.reference, g, AxisControl{});
     if (opt_.write_files && comm_.root()) write_outputs(output_dir(), ps.name, ps, t, history, g.volume_fraction);
   }
-  engine_->free_samples();
+  engine_->free_tally();
   progress_.at.tau = NAN;  // (no element test continues through a minimisation)
   progress(index, 1, 1, NAN, true);
   outputs_->particles(*engine_, ps.name);

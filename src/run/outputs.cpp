@@ -135,12 +135,7 @@ void Outputs::snapshot(const Engine& engine, double tau) {
   ScopedTimer timer(timers_, Section::IO);
   const ParticleStore& s = engine.store();
   const Box& box = engine.box();
-  const std::vector<ContactSample>& samples = engine.samples();
-  std::vector<int> contacts(static_cast<size_t>(s.n_owned), 0);
-  for (const ContactSample& c : samples) {
-    if (s.owned(c.lo)) ++contacts[static_cast<size_t>(c.lo)];
-    if (s.owned(c.hi)) ++contacts[static_cast<size_t>(c.hi)];
-  }
+  const std::vector<int>& contacts = engine.tally().contacts_of_owned();
   std::vector<io::SnapshotRow> rows(static_cast<size_t>(s.n_owned));
   for (Index i = 0; i < s.n_owned; ++i) {
     io::SnapshotRow& r = rows[static_cast<size_t>(i)];
@@ -159,8 +154,7 @@ void Outputs::snapshot(const Engine& engine, double tau) {
   // Each contact once (by the rank owning its lower-key particle, as the analysis counts it),
   // oriented from the lower id.
   std::vector<io::SnapshotContact> cs;
-  for (const ContactSample& c : samples) {
-    if (!s.owned(c.lo)) continue;
+  for (const ContactSample& c : engine.tally().samples()) {  // (those this rank counts: lo owned)
     const bool flip = s.gid[c.lo] > s.gid[c.hi];
     io::SnapshotContact k;
     k.a = flip ? s.gid[c.hi] : s.gid[c.lo];

@@ -118,12 +118,12 @@ void Simulation::run_phase(size_t index, std::int64_t first_step) {
     if (progress_.polar.last_tau != tau_begin) {  // unless the previous phase ended there and wrote it
       ScopedTimer t(engine_->timers(), Section::Analysis);
       // (freed after the last output step, or none yet after a restart)
-      if (!engine_->samples_current()) engine_->record_without_advancing();
+      if (!engine_->tally_current()) engine_->record_without_advancing();
       outputs_->polar(*engine_, index, tau_begin, measure_polar());
     }
     ++next_polar;
   }
-  engine_->free_samples();  // (the phase's first measurement is done: not held into the steps)
+  engine_->free_tally();  // (the phase's first measurement is done: not held into the steps)
   bool criteria_met = false;
   std::int64_t k = first_step;
   for (; k < p.steps; ++k) {
@@ -135,7 +135,8 @@ void Simulation::run_phase(size_t index, std::int64_t first_step) {
     const bool polar_due = next_polar < polar.size() && tau >= polar[next_polar];
     const bool snapshot = outputs_->snapshot_due(kk);
     progress_.at.phase = index;
-    progress_.at.step = k;  // (if this step blows up, the emergency checkpoint is of its start)
+    progress_.at.step = k;            // (if this step blows up, the emergency checkpoint is of its start)
+    engine_->keep_samples(snapshot);  // (a snapshot lists every contact)
     step(target.lengths, row || polar_due || snapshot);
     ++progress_.steps_done;
     progress_.at.tau = tau;
@@ -146,10 +147,9 @@ void Simulation::run_phase(size_t index, std::int64_t first_step) {
         outputs_->polar(*engine_, index, polar[next_polar], measure_polar());
     }
     if (snapshot) outputs_->snapshot(*engine_, tau);
-    if (row || polar_due || snapshot) memory_mark("output step (samples held)");
-    // This step's contact samples have been used: freed, they do not add to the peak memory of
-    // a checkpoint that follows (~450 bytes per particle).
-    if (row || polar_due || snapshot) engine_->free_samples();
+    if (row || polar_due || snapshot) memory_mark("output step (contact tally held)");
+    // This step's tally is used: freed, it does not add to the peak memory of a checkpoint.
+    if (row || polar_due || snapshot) engine_->free_tally();
     progress(index, kk, p.steps, tau, false);
     if (criteria_met) break;
     checkpointer_->after_step(*engine_, index, kk, p.steps);

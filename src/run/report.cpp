@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "pardem/core/log.hpp"
+#include "pardem/core/memory.hpp"
 #include "pardem/minimize/petsc_session.hpp"
 #include "pardem/run/phase_kind.hpp"
 #include "pardem/run/simulation.hpp"
@@ -166,7 +167,8 @@ void Simulation::final_report() {
   const double fwd_max = comm_.max(fwd);
   struct rusage ru {};
   getrusage(RUSAGE_SELF, &ru);
-  const std::int64_t rss = static_cast<std::int64_t>(ru.ru_maxrss) * 1024;  // Linux: kB
+  const std::int64_t rss = std::max<std::int64_t>(static_cast<std::int64_t>(ru.ru_maxrss) * 1024,  // Linux: kB
+                                                  memory_traced_peak_bytes());
   const std::int64_t rss_max = comm_.max(rss), rss_sum = comm_.sum(rss);
   const std::int64_t moved = engine_->particles_moved();
   const std::string structures = memory_account(*engine_, comm_, totals_.count);  // (collective)

@@ -92,13 +92,11 @@ AnalysisContext Simulation::analysis_context() const {
 }
 
 GlobalQuantities Simulation::measure() const {
-  GlobalQuantities g = compute_global(comm_, engine_->store(), engine_->samples(), analysis_context());
+  GlobalQuantities g = compute_global(comm_, engine_->store(), engine_->tally(), analysis_context());
   g.max_overlap_ratio = comm_.max(engine_->force_report().max_overlap_ratio);
   return g;
 }
 
-PolarDistribution Simulation::measure_polar() const {
-  return compute_polar(comm_, engine_->store(), engine_->samples(), analysis_context());
-}
+PolarDistribution Simulation::measure_polar() const { return compute_polar(comm_, engine_->tally()); }
 
 }  // namespace pardem

@@ -305,3 +305,37 @@ TEST(Engine, FrozenOwnershipRefreshMatchesMigratingRebuild) {
   EXPECT_GT(e1, 0.0);
   EXPECT_NE(e1, e0);
 }
+
+// A measurement of the present state (record_without_advancing: an inspecting evaluation) tallies
+// the contacts of an evaluation and changes nothing: forces, torques, springs and contact states
+// keep their bits, and the tally's sums are those of an ordinary recording evaluation of the state.
+TEST(Engine, InspectingEvaluationTalliesWithoutChangingTheState) {
+  Comm comm;
+  const int n = 6;
+  const double a = 1.0, d = 1.98;
+  const Box box(Vec3(n * d, n * d, n * d));
+  const double tc = contact::normal_timing(kLaw, kRho * sphere_volume(a), kRho * sphere_volume(a)).tc;
+  Engine e(comm, config_for(kLaw, tc / 50, 0.2, a), grid(comm, {0, 0, 0}, box.lengths(), 2 * a + 0.2), box, box,
+           lattice_rows(comm, box, n, a, d, 0.05), {}, EngineStart::Fresh);
+  for (int k = 0; k < 60; ++k) e.step(box.lengths() * (1.0 - 1e-4 * k), false);  // springs loaded
+  const std::vector<double> f0 = e.owned_forces();
+  const std::vector<Vec3> t0(e.store().t.begin(), e.store().t.begin() + e.store().n_owned);
+  const std::vector<Vec3> xi0 = e.pairs().xi;
+  const std::vector<std::uint8_t> state0 = e.pairs().state;
+  e.record_without_advancing();
+  ASSERT_TRUE(e.tally_current());
+  const ContactSums inspected = e.contact_sums();
+  EXPECT_EQ(e.owned_forces(), f0);
+  EXPECT_TRUE(std::equal(t0.begin(), t0.end(), e.store().t.begin()));
+  EXPECT_EQ(e.pairs().xi, xi0);
+  EXPECT_EQ(e.pairs().state, state0);
+  std::int64_t loaded = 0;
+  for (const Vec3& x : xi0) loaded += x != Vec3::Zero();
+  EXPECT_GT(comm.sum(loaded), 0);  // (a frictional state: there are springs to keep)
+  e.evaluate_forces(true);
+  const ContactSums recorded = e.contact_sums();
+  EXPECT_GT(inspected.contacts, 0);
+  EXPECT_EQ(inspected.contacts, recorded.contacts);
+  EXPECT_EQ(inspected.elastic_normal, recorded.elastic_normal);
+  for (int k = 0; k < 9; ++k) EXPECT_EQ(inspected.virial.data()[k], recorded.virial.data()[k]) << k;
+}

@@ -196,6 +196,7 @@ TEST(Servo, ProbeStiffnessAndStressAreTheContactSums) {
   Engine& e = sim.engine();
   e.watch_stress(true);
   e.request_probe(true);
+  e.keep_samples(true);
   sim.step(sim.box().lengths(), true);
   const Mat3 C = e.contact_stiffness();
   const Vec3 s = e.contact_stress_diagonal();
@@ -203,8 +204,7 @@ TEST(Servo, ProbeStiffnessAndStressAreTheContactSums) {
   Mat3 ref = Mat3::Zero();
   Vec3 stress = Vec3::Zero();
   std::int64_t sliding = 0, sticking = 0;
-  for (const ContactSample& c : e.samples()) {
-    if (!e.store().owned(c.lo)) continue;
+  for (const ContactSample& c : e.tally().samples()) {  // (those this rank counts: lo owned)
     Vec3 nd;
     for (int a = 0; a < 3; ++a) nd[a] = c.n[a] * c.d[a];
     (c.sliding ? sliding : sticking)++;

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "pardem/analysis/contact_tally.hpp"
 #include "pardem/box/box.hpp"
 #include "pardem/forces/forces.hpp"
 #include "pardem/parallel/comm.hpp"
@@ -45,7 +46,8 @@ struct GlobalQuantities {
 double deviatoric_magnitude(const Mat3& m);
 double deviatoric_sign(const Mat3& m);
 
-GlobalQuantities compute_global(const Comm& comm, const ParticleStore& s, const std::vector<ContactSample>& samples,
+// `tally`: the contacts of the evaluation being measured (its forces and velocities are the store's).
+GlobalQuantities compute_global(const Comm& comm, const ParticleStore& s, const ContactTally& tally,
                                 const AnalysisContext& ctx);
 
 // Polar distributions over theta = arccos(n_z) (each contact counted for n and -n).
@@ -58,7 +60,6 @@ struct PolarDistribution {
   std::array<double, kBins> mean_mobilization{};  // <|f_t| / (mu f_n)> (0 when mu = 0)
 };
 
-PolarDistribution compute_polar(const Comm& comm, const ParticleStore& s, const std::vector<ContactSample>& samples,
-                                const AnalysisContext& ctx);
+PolarDistribution compute_polar(const Comm& comm, const ContactTally& tally);
 
 }  // namespace pardem

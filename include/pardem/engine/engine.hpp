@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "pardem/analysis/contact_tally.hpp"
 #include "pardem/box/box.hpp"
 #include "pardem/core/timer.hpp"
 #include "pardem/decomposition/decomposition.hpp"
@@ -83,13 +84,14 @@ class Engine {
   // --- time stepping (collective) ---------------------------------------------------------
   // One step to the box lengths `next` (affine: the fractional positions follow the box):
   // kick-drift, one max-reduction of six numbers (the engine's four and the caller's two
-  // votes), rebuild if needed, forces (kept for the analysis when `record`), kick. Returns the
+  // votes), rebuild if needed, forces (their contacts tallied for the analysis when `record`),
+  // kick. Returns the
   // votes of all ranks. A blow-up throws NumericalError after calling the blow-up handler.
   StepVotes step(const Vec3& next, bool record, StepVotes votes = {});
-  // Forces of the present state (springs not advanced), kept for the analysis when `record`.
+  // Forces of the present state (springs not advanced), tallied for the analysis when `record`.
   void evaluate_forces(bool record);
-  // Forces and samples of the present state for the analysis, leaving forces, torques and
-  // springs as they were (a state read from a checkpoint continues exactly as it would have).
+  // The present state's contacts tallied for the analysis, leaving forces, torques, springs and
+  // contact states untouched (a state read from a checkpoint continues exactly as it would have).
   void record_without_advancing();
   // Exact sums of the last recorded evaluation (evaluate_forces(true) or step(.., true)).
   ContactSums contact_sums() const;
@@ -162,9 +164,13 @@ class Engine {
   const PairList& pairs() const { return list_; }
   const Decomposition& decomposition() const { return *dec_; }
   const Halo& halo() const { return *halo_; }
-  const std::vector<ContactSample>& samples() const { return samples_; }
-  bool samples_current() const { return samples_current_; }
-  void free_samples();  // after their output step: they would add to a checkpoint's peak memory
+  // The contacts of the last recording evaluation (analysis/contact_tally.hpp), and whether they
+  // are of the present state.
+  const ContactTally& tally() const { return tally_; }
+  bool tally_current() const { return tally_current_; }
+  void free_tally();  // after its output step: it would add to a checkpoint's peak memory
+  // Keep each tallied contact's whole sample too (snapshots), from the next recording evaluation.
+  void keep_samples(bool on) { tally_.keep_samples(on); }
   const ForceReport& force_report() const { return force_report_; }
   double cutoff() const { return cutoff_; }
   std::int64_t total_particles() const { return total_particles_; }
@@ -194,17 +200,18 @@ class Engine {
 
  private:
   void rebuild(bool new_keys, bool migrate);
+  template <class R>  // HistoryRecord (rolling springs) or SpringRecord
+  void rebuild_with(std::vector<R>& records, bool new_keys, bool migrate);
   void move_to(std::unique_ptr<Decomposition> next);
   void measure_work();
   void reduce_probe();
   void finish_probe() const;  // waits for reduce_probe()'s reduction, if one is under way
   void maybe_rebalance();
-  void forces(bool record, double spring_dt, bool kick);
-  void reserve_samples();
+  void forces(bool record, double spring_dt, bool kick, bool inspect = false);
   bool rebuild_due(double max_displacement) const;
   void check_step(const std::array<double, 6>& red, const std::array<double, 6>& mine, double max_step);
   [[noreturn]] void stop_numerical(bool mine, const std::string& message);
-  void fill_store(const std::vector<ParticleRow>& rows);
+  void fill_store(std::vector<ParticleRow>&& rows);
   std::vector<HistoryRecord> records_to_owners(const std::vector<HistoryRecord>& records) const;
 
   const Comm& comm_;
@@ -219,8 +226,8 @@ class Engine {
   CellGrid cells_;
   std::vector<HistoryRecord> records_;
   bool records_pending_ = false;  // records_ holds contacts read with the rows (first rebuild)
-  std::vector<ContactSample> samples_;
-  bool samples_current_ = false;  // samples_ are of the present state
+  ContactTally tally_;
+  bool tally_current_ = false;  // tally_ is of the present state
   ForceReport force_report_;
   ForceWorkspace force_work_;  // the force loop's packed records (scratch)
   bool watch_stress_ = false;

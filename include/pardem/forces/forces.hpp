@@ -4,7 +4,9 @@
 // variant per call (no branches in the inner loop):
 //   friction  (mu > 0): tangential springs, torques, rotation; off: normal force only;
 //   damping   (gamma_n or gamma_t > 0; Hertz-Mindlin: restitution < 1): dashpots; off: springs only;
-//   record    (output step): each touching pair's force is kept for the analysis;
+//   record    (output step): each touching pair goes to the analysis's sink, a chunk at a time;
+//   inspect   (a measurement of the present state): only that, with forces, torques, springs
+//             and contact states left as they were;
 //   probe     (a stress servo's reading): the exact stress (and stiffness) sums of StressProbe.
 // Variants give the same numbers as the general kernel with those terms set to zero.
 #include <cstddef>
@@ -32,6 +34,22 @@ struct ContactSample {
   Vec3 xi;  // tangential spring after this step
   double fn, delta;
   bool sliding;
+};
+
+// Receives the touching pairs of a recording evaluation in list order, a chunk at a time: the
+// analysis folds them into its sums as they come (analysis/contact_tally.hpp), so no evaluation
+// holds a sample per contact (128 bytes per touching pair: at N = 1e7 on 2 ranks, +1.6 GB per
+// rank at each output step).
+struct SampleSink {
+  virtual ~SampleSink() = default;
+  virtual void take(const ParticleStore& s, const ContactSample* c, size_t n) = 0;
+};
+
+// What an evaluation gives the analysis: nothing (sink null), each touching pair (the forces,
+// torques and springs advance as in any evaluation), or each touching pair only (`inspect`).
+struct Recording {
+  SampleSink* sink = nullptr;
+  bool inspect = false;
 };
 
 struct ForceReport {
@@ -137,13 +155,15 @@ struct ForceWorkspace {
 };
 
 // Zeroes f and t of every particle, adds all pair forces, then background damping of the owned
-// particles. `samples` (may be null) receives the touching pairs. The tangential springs grow by
-// the half-step relative velocity times dt (0: evaluate the present state without advancing it).
+// particles. `rec.sink` (may be null) receives the touching pairs; with `rec.inspect` nothing
+// else changes (no forces, torques, springs or contact states are written: kick must be false).
+// The tangential springs grow by the half-step relative velocity times dt (0: evaluate the
+// present state without advancing it).
 // `work` is the loop's scratch (packed records), reused between calls. `kick`: the end-of-step
 // kick with the same dt (integrate/verlet.hpp) follows each owned particle's force in the same
 // pass, and report.finite says what kick() would have returned.
 void compute_forces(ParticleStore& s, PairList& list, const Box& box, const contact::LawParams& law,
                     const BackgroundDamping& bg, double dt, bool kick, KernelChoice kernel, ForceWorkspace& work,
-                    std::vector<ContactSample>* samples, ForceReport& report, StressProbe* probe = nullptr);
+                    Recording rec, ForceReport& report, StressProbe* probe = nullptr);
 
 }  // namespace pardem

@@ -28,7 +28,8 @@ class Halo {
 
   // Ghosts must have been dropped. `records` holds this rank's contact histories; the records of
   // leaving particles are sent along, the arriving ones appended (duplicates are possible).
-  void migrate(ParticleStore& s, std::vector<HistoryRecord>& records);
+  template <class R>  // HistoryRecord or SpringRecord
+  void migrate(ParticleStore& s, std::vector<R>& records);
   // `halo`: ghost layer width per axis as a fraction of the box.
   void build_ghosts(ParticleStore& s, const std::array<double, 3>& halo);
   void forward(ParticleStore& s, bool friction);

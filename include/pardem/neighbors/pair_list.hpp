@@ -66,14 +66,17 @@ void build_cells(const ParticleStore& s, const Box& box, double cutoff, const st
                  const std::array<double, 3>& width, const std::array<double, 3>& halo, CellGrid& grid);
 
 // All pairs with |d| < a_i + a_j + skin and at least one owned member, in canonical order, with
-// their history looked up in `history` (sorted by sort_unique).
+// their history looked up in `history` (sorted by sort_unique). R: HistoryRecord, or SpringRecord
+// when the list has no rolling springs.
+template <class R>
 void build_pair_list(const ParticleStore& s, const Box& box, const CellGrid& grid, double skin,
-                     const std::vector<HistoryRecord>& history, PairList& list, NeighborStats& stats);
+                     const std::vector<R>& history, PairList& list, NeighborStats& stats);
 
 // Entry k of the list as a record: canonical id pair a < b, spring oriented from a to b.
 HistoryRecord history_of(const PairList& list, const ParticleStore& s, size_t k);
 
 // The touching entries of the list as records (only pairs with at least one owned member exist).
-void extract_history(const PairList& list, const ParticleStore& s, std::vector<HistoryRecord>& out);
+template <class R>
+void extract_history(const PairList& list, const ParticleStore& s, std::vector<R>& out);
 
 }  // namespace pardem

@@ -13,6 +13,7 @@ namespace pardem {
 enum ContactState : std::uint8_t { kTouching = 1u, kSliding = 2u };
 
 struct HistoryRecord {
+  static constexpr bool kRolling = true;
   GlobalId a = 0, b = 0;  // a < b
   Vec3 xi = Vec3::Zero();
   Vec3 xr = Vec3::Zero();  // rolling spring (zero without rolling resistance; no orientation)
@@ -20,10 +21,25 @@ struct HistoryRecord {
   std::uint8_t state = 0;
 };
 
+// The same without the rolling and torsion springs: what a rebuild of a job without rolling
+// resistance carries (40 bytes, not 72: the records of every touching pair are the largest block
+// a rebuild holds, ~2.6 per particle in a dense packing).
+struct SpringRecord {
+  static constexpr bool kRolling = false;
+  GlobalId a = 0, b = 0;  // a < b
+  Vec3 xi = Vec3::Zero();
+  std::uint8_t state = 0;
+};
+
 inline bool history_less(const HistoryRecord& x, const HistoryRecord& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; }
 
 // Sorts by (a, b) and drops duplicates (copies of one pair held by two ranks are identical).
-// Every rebuild does this (src/particles/history_record.cpp: a radix sort).
-void sort_unique(std::vector<HistoryRecord>& r);
+// Every rebuild does this (src/particles/history_record.cpp: a radix sort). R: HistoryRecord or
+// SpringRecord.
+template <class R>
+void sort_unique(std::vector<R>& r);
+
+// The records without their rolling and torsion springs (a job without rolling resistance).
+std::vector<SpringRecord> spring_records(const std::vector<HistoryRecord>& r);
 
 }  // namespace pardem
