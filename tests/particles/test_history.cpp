@@ -61,3 +61,23 @@ TEST(SortUnique, SmallAndRadixPathsGiveTheStdSortResult) {
     for (size_t q = 1; q < r.size(); ++q) ASSERT_TRUE(history_less(r[q - 1], r[q])) << "sorted and unique";
   }
 }
+
+// The compact records of a rebuild without rolling resistance sort to the same sequence as the
+// full records they came from (spring_records: the same ids, springs and states).
+TEST(SortUnique, SpringRecordsSortAsTheirHistoryRecords) {
+  for (size_t n : {100ul, 4096ul, 60000ul}) {
+    std::vector<HistoryRecord> full = random_records(n, 11 + n);
+    std::vector<SpringRecord> compact = spring_records(full);
+    ASSERT_EQ(compact.size(), full.size());
+    sort_unique(full);
+    sort_unique(compact);
+    ASSERT_EQ(compact.size(), full.size()) << "n = " << n;
+    for (size_t q = 0; q < full.size(); ++q) {
+      ASSERT_EQ(compact[q].a, full[q].a);
+      ASSERT_EQ(compact[q].b, full[q].b);
+      ASSERT_EQ(std::memcmp(compact[q].xi.data(), full[q].xi.data(), sizeof(double) * 3), 0);
+      ASSERT_EQ(compact[q].state, full[q].state);
+    }
+  }
+  static_assert(sizeof(SpringRecord) == 40 && sizeof(HistoryRecord) == 72, "the sizes docs/performance.md quotes");
+}
