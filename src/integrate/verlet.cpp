@@ -23,18 +23,18 @@ void kick_drift_pass(ParticleStore& s, const Box& box, const Box& box_next, doub
   double* __restrict vh = components(s.vh);
   double* __restrict vp = components(s.vp);
   const double* __restrict f = components(s.f);
-  const double* __restrict im = s.inv_mass.data();
+  const double* __restrict m = s.mass.data();
   std::uint64_t* __restrict pos = components(s.pos);
   const std::uint64_t* __restrict ref = components(s.pos_ref);
   const double* __restrict w = components(s.w);
   double* __restrict wh = components(s.wh);
   double* __restrict wp = components(s.wp);
   const double* __restrict t = components(s.t);
-  const double* __restrict ii = s.inv_inertia.data();
+  const double* __restrict in = s.inertia.data();
   const double scale[3] = {sx, sy, sz}, len[3] = {nx, ny, nz};
   double max2 = 0.0, disp2 = 0.0;
   for (size_t i = 0; i < n; ++i) {
-    const double k = h * im[i];
+    const double k = h * (1.0 / m[i]);  // (1 / m, then a product: ParticleKick)
     double d2 = 0.0, e2 = 0.0;
     for (size_t a = 0; a < 3; ++a) {
       const size_t q = 3 * i + a;
@@ -51,7 +51,7 @@ void kick_drift_pass(ParticleStore& s, const Box& box, const Box& box_next, doub
     max2 = std::max(max2, d2);
     disp2 = std::max(disp2, e2);
     if constexpr (Rotation) {
-      const double kw = h * ii[i];
+      const double kw = h * (1.0 / in[i]);
       const double dw0 = t[3 * i] * kw, dw1 = t[3 * i + 1] * kw, dw2 = t[3 * i + 2] * kw;
       const double h0 = w[3 * i] + dw0, h1 = w[3 * i + 1] + dw1, h2 = w[3 * i + 2] + dw2;
       wh[3 * i] = h0;  // (written out: as a loop, GCC versions it with alias checks per particle)

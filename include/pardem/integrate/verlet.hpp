@@ -40,27 +40,29 @@ Index kick(ParticleStore& s, double dt, bool rotation);
 // particles, and the force copy-out fuses it into its own pass (compute_forces), where the force
 // is still in registers. Each returns false if the new velocity (angular velocity) or the force is
 // not finite; the sums are those of Vec3::sum(), in its order (overflow depends on it).
+// The inverse mass (inertia) is divided where it is used: 1 / m, then the product of a stored
+// inverse as before (h / m rounds differently); 16 bytes per particle less for a division.
 struct ParticleKick {
   ParticleKick(ParticleStore& s, double dt)
       : h(0.5 * dt),
         v(components(s.v)),
         vh(components(s.vh)),
-        im(s.inv_mass.data()),
+        m(s.mass.data()),
         w(components(s.w)),
         wh(components(s.wh)),
-        ii(s.inv_inertia.data()) {}
+        in(s.inertia.data()) {}
   bool translation(size_t i, const double* fi) const {
-    const std::array<double, 3> x = advance(v, vh, im, i, fi);
+    const std::array<double, 3> x = advance(v, vh, m, i, fi);
     return std::isfinite(((x[0] + x[1]) + x[2]) + ((fi[0] + fi[1]) + fi[2]));
   }
   bool rotation(size_t i, const double* ti) const {
-    const std::array<double, 3> x = advance(w, wh, ii, i, ti);
+    const std::array<double, 3> x = advance(w, wh, in, i, ti);
     return std::isfinite((x[0] + x[1]) + x[2]);
   }
-  // out_i = half_i + g (h / m_i); the new values are returned from registers (reading them back
-  // from the store made GCC add alias checks to the loop).
-  std::array<double, 3> advance(double* out, const double* half, const double* inv, size_t i, const double* g) const {
-    const double k = h * inv[i];
+  // out_i = half_i + g (h (1 / m_i)); the new values are returned from registers (reading them
+  // back from the store made GCC add alias checks to the loop).
+  std::array<double, 3> advance(double* out, const double* half, const double* mass, size_t i, const double* g) const {
+    const double k = h * (1.0 / mass[i]);
     const std::array<double, 3> x = {half[3 * i] + g[0] * k, half[3 * i + 1] + g[1] * k, half[3 * i + 2] + g[2] * k};
     out[3 * i] = x[0];
     out[3 * i + 1] = x[1];
@@ -69,9 +71,9 @@ struct ParticleKick {
   }
   double h;
   double* v;
-  const double *vh, *im;
+  const double *vh, *m;
   double* w;
-  const double *wh, *ii;
+  const double *wh, *in;
 };
 
 // Largest displacement of an owned particle since the last rebuild (pos_ref), in the given box.

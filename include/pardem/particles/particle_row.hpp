@@ -41,7 +41,7 @@ void for_each_row_field(Fn&& fn) {
 }
 
 // Store particle i as a row, and a row into store slot i (with the fields derived from it:
-// inverse mass and inertia, half-step and predicted velocities equal to the full-step ones).
+// half-step and predicted velocities equal to the full-step ones).
 inline ParticleRow row_of_store(const ParticleStore& s, Index i) {
   ParticleRow r;
   for_each_row_field([&](const char*, const char*, auto row_member, auto store_field) {
@@ -53,8 +53,6 @@ inline void store_row(ParticleStore& s, Index i, const ParticleRow& r) {
   for_each_row_field([&](const char*, const char*, auto row_member, auto store_field) {
     (s.*store_field)[static_cast<size_t>(i)] = r.*row_member;
   });
-  s.inv_mass[i] = 1.0 / r.mass;
-  s.inv_inertia[i] = 1.0 / r.inertia;
   s.vh[i] = s.vp[i] = r.v;
   s.wh[i] = s.wp[i] = r.w;
 }

@@ -25,11 +25,10 @@ struct ParticleStore {
   Index n_owned = 0;
 
   std::vector<GlobalId> gid;
-  std::vector<std::uint64_t> key;  // summation order (spatial code << 32 | gid), set at rebuild
-  std::vector<FixedPos> pos;       // fractional position, fixed point
-  std::vector<FixedPos> pos_ref;   // position at the last neighbor-list rebuild (owned)
-  std::vector<double> radius, mass, inertia;
-  std::vector<double> inv_mass, inv_inertia;  // stored: the step loop multiplies, never divides
+  std::vector<std::uint64_t> key;             // summation order (spatial code << 32 | gid), set at rebuild
+  std::vector<FixedPos> pos;                  // fractional position, fixed point
+  std::vector<FixedPos> pos_ref;              // position at the last neighbor-list rebuild (owned)
+  std::vector<double> radius, mass, inertia;  // (no inverses: the kick divides, ParticleKick)
   std::vector<Vec3> v, w;                     // full-step translational and angular velocity (owned)
   std::vector<Vec3> vh, wh;                   // half-step velocities: tangential spring increment
   std::vector<Vec3> vp, wp;                   // predicted full-step velocities: dissipative forces
@@ -44,8 +43,6 @@ struct ParticleStore {
     fn(radius, kExchange | kBorder);
     fn(mass, kExchange | kBorder);
     fn(inertia, kExchange);
-    fn(inv_mass, kExchange);
-    fn(inv_inertia, kExchange);
     fn(v, kExchange);
     fn(w, kExchange);
     fn(vh, kExchange | kBorder | kForwardFriction);
