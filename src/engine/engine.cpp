@@ -86,9 +86,10 @@ void Engine::rebuild(bool new_keys, bool migrate) {
     ScopedTimer h(timers_, Section::Halo);
     halo_->build_ghosts(store_, halo);
   }
-  build_cells(store_, box_, cutoff_, begin, width, halo, cells_);
+  CellGrid cells;  // read only by the list's build: not held between rebuilds
+  build_cells(store_, box_, cutoff_, begin, width, halo, cells);
   NeighborStats stats;
-  build_pair_list(store_, box_, cells_, config_.skin, records_, list_, stats);
+  build_pair_list(store_, box_, cells, config_.skin, records_, list_, stats);
   memory_mark("rebuild (list built, records still held)");
   std::vector<HistoryRecord>().swap(records_);  // in the list now; extracted again at the next rebuild
   ++rebuilds_;
@@ -189,8 +190,7 @@ std::vector<std::pair<const char*, std::int64_t>> Engine::memory() const {
   auto b = [](size_t n) { return static_cast<std::int64_t>(n); };
   return {
       {"store", b(store_.bytes())},       {"pair list", b(list_.bytes())},    {"force scratch", b(force_work_.bytes())},
-      {"samples", b(bytes_of(samples_))}, {"history", b(bytes_of(records_))}, {"cells", b(cells_.bytes())},
-      {"halo", b(halo_->bytes())}};
+      {"samples", b(bytes_of(samples_))}, {"history", b(bytes_of(records_))}, {"halo", b(halo_->bytes())}};
 }
 
 void Engine::watch_stress(bool on) {

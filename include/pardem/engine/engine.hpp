@@ -216,7 +216,6 @@ class Engine {
   Box box_, box_ref_;
   ParticleStore store_;
   PairList list_;
-  CellGrid cells_;
   std::vector<HistoryRecord> records_;
   bool records_pending_ = false;  // records_ holds contacts read with the rows (first rebuild)
   std::vector<ContactSample> samples_;
