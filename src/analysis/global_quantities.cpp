@@ -134,7 +134,7 @@ GlobalQuantities compute_global(const Comm& comm, const ParticleStore& s, const 
     acc[kEkin].add(0.5 * s.mass[i] * v.squaredNorm());
     if (ctx.friction) acc[kEkinRot].add(0.5 * s.inertia[i] * s.w[i].squaredNorm());
     // Contact force on p: the total minus the background damping added after the contacts.
-    const Vec3 fc = s.f[i] + ctx.damping.translational * s.vp[i];
+    const Vec3 fc = s.force(i) + ctx.damping.translational * s.vp[i];
     acc[kUnbalanced].add(fc.norm());
     acc[kVolumeP].add(sphere_volume(s.radius[i]));
     acc[kMass].add(s.mass[i]);

@@ -132,12 +132,12 @@ void Engine::reserve_samples() {
 }
 
 void Engine::record_without_advancing() {
-  const std::vector<Vec3> f = store_.f, t = store_.t, xi = list_.xi, xr = list_.xr;
+  const std::vector<ForceTorque> ft = store_.force_torque;
+  const std::vector<Vec3> xi = list_.xi, xr = list_.xr;
   const std::vector<double> xo = list_.xo;
   const std::vector<std::uint8_t> state = list_.state;
   forces(true, 0.0, false);
-  store_.f = f;
-  store_.t = t;
+  store_.force_torque = ft;
   list_.xi = xi;
   list_.xr = xr;
   list_.xo = xo;
@@ -262,7 +262,7 @@ void Engine::check_step(const std::array<double, 6>& red, const std::array<doubl
           "non-finite state after step %lld (t = %.6g): particle %u at (%.6g, %.6g, %.6g) has "
           "v = (%.4g, %.4g, %.4g), f = (%.4g, %.4g, %.4g); dt = %.4g = tc_min / %.4g",
           static_cast<long long>(step_), time_, store_.gid[i], x[0], x[1], x[2], store_.v[i][0], store_.v[i][1],
-          store_.v[i][2], store_.f[i][0], store_.f[i][1], store_.f[i][2], dt, tc / dt);
+          store_.v[i][2], store_.force(i)[0], store_.force(i)[1], store_.force(i)[2], dt, tc / dt);
     }
     stop_numerical(non_finite_, msg);
   }

@@ -128,7 +128,7 @@ std::vector<double> Engine::owned_positions() const {
 std::vector<double> Engine::owned_forces() const {
   std::vector<double> f(3 * static_cast<size_t>(store_.n_owned));
   for (Index i = 0; i < store_.n_owned; ++i)
-    for (int a = 0; a < 3; ++a) f[3 * static_cast<size_t>(i) + a] = store_.f[i][a];
+    for (int a = 0; a < 3; ++a) f[3 * static_cast<size_t>(i) + a] = store_.force(i)[a];
   return f;
 }
 

@@ -22,14 +22,13 @@ void kick_drift_pass(ParticleStore& s, const Box& box, const Box& box_next, doub
   const double* __restrict v = components(s.v);
   double* __restrict vh = components(s.vh);
   double* __restrict vp = components(s.vp);
-  const double* __restrict f = components(s.f);
+  const ForceTorque* __restrict ft = s.force_torque.data();
   const double* __restrict m = s.mass.data();
   std::uint64_t* __restrict pos = components(s.pos);
   const std::uint64_t* __restrict ref = components(s.pos_ref);
   const double* __restrict w = components(s.w);
   double* __restrict wh = components(s.wh);
   double* __restrict wp = components(s.wp);
-  const double* __restrict t = components(s.t);
   const double* __restrict in = s.inertia.data();
   const double scale[3] = {sx, sy, sz}, len[3] = {nx, ny, nz};
   double max2 = 0.0, disp2 = 0.0;
@@ -38,7 +37,7 @@ void kick_drift_pass(ParticleStore& s, const Box& box, const Box& box_next, doub
     double d2 = 0.0, e2 = 0.0;
     for (size_t a = 0; a < 3; ++a) {
       const size_t q = 3 * i + a;
-      const double dv = f[q] * k;
+      const double dv = ft[i].f[a] * k;
       const double half = v[q] + dv;
       vh[q] = half;
       vp[q] = Predict ? half + dv : half;
@@ -52,7 +51,7 @@ void kick_drift_pass(ParticleStore& s, const Box& box, const Box& box_next, doub
     disp2 = std::max(disp2, e2);
     if constexpr (Rotation) {
       const double kw = h * (1.0 / in[i]);
-      const double dw0 = t[3 * i] * kw, dw1 = t[3 * i + 1] * kw, dw2 = t[3 * i + 2] * kw;
+      const double dw0 = ft[i].t[0] * kw, dw1 = ft[i].t[1] * kw, dw2 = ft[i].t[2] * kw;
       const double h0 = w[3 * i] + dw0, h1 = w[3 * i + 1] + dw1, h2 = w[3 * i + 2] + dw2;
       wh[3 * i] = h0;  // (written out: as a loop, GCC versions it with alias checks per particle)
       wh[3 * i + 1] = h1;
@@ -96,12 +95,11 @@ GlobalId fastest_particle(const ParticleStore& s, double dt) {
 Index kick(ParticleStore& s, double dt, bool rotation) {
   const size_t n = static_cast<size_t>(s.n_owned);
   const ParticleKick k(s, dt);
-  const double* f = components(s.f);
-  const double* t = components(s.t);
+  const ForceTorque* ft = s.force_torque.data();
   bool finite = true;
-  for (size_t i = 0; i < n; ++i) finite &= k.translation(i, f + 3 * i);
+  for (size_t i = 0; i < n; ++i) finite &= k.translation(i, ft[i].f);
   if (rotation)
-    for (size_t i = 0; i < n; ++i) finite &= k.rotation(i, t + 3 * i);
+    for (size_t i = 0; i < n; ++i) finite &= k.rotation(i, ft[i].t);
   return finite ? -1 : first_non_finite(s);
 }
 
@@ -116,7 +114,7 @@ double max_displacement(const ParticleStore& s, const Box& box) {
 
 Index first_non_finite(const ParticleStore& s) {
   for (Index i = 0; i < s.n_owned; ++i) {
-    const double x = s.v[i].sum() + s.f[i].sum() + s.w[i].sum();
+    const double x = s.v[i].sum() + s.force(i).sum() + s.w[i].sum();
     if (!std::isfinite(x)) return i;
   }
   return -1;

@@ -61,7 +61,7 @@ double EngineObjective::evaluate(const double* u, double* gradient) {
   engine_.evaluate_forces(true);
   measure();
   for (size_t i = 0; i < ref_.size(); ++i)
-    for (int a = 0; a < 3; ++a) gradient[3 * i + a] = -scale_ * s.f[static_cast<Index>(i)][a];
+    for (int a = 0; a < 3; ++a) gradient[3 * i + a] = -scale_ * s.force(static_cast<Index>(i))[a];
   return energy_;
 }
 

@@ -153,7 +153,7 @@ void Outputs::snapshot(const Engine& engine, double tau) {
       r.x[a] = x[a];
       r.v[a] = s.v[i][a];
       r.w[a] = s.w[i][a];
-      r.f[a] = s.f[i][a];
+      r.f[a] = s.force(i)[a];
     }
   }
   // Each contact once (by the rank owning its lower-key particle, as the analysis counts it),
@@ -189,7 +189,8 @@ std::vector<ParticleState> gather_state(const Engine& engine) {
   const ParticleStore& s = engine.store();
   const Comm& comm = engine.comm();
   std::vector<ParticleState> mine(static_cast<size_t>(s.n_owned));
-  for (Index i = 0; i < s.n_owned; ++i) mine[i] = {s.gid[i], s.radius[i], s.pos[i], s.v[i], s.w[i], s.f[i], s.t[i]};
+  for (Index i = 0; i < s.n_owned; ++i)
+    mine[i] = {s.gid[i], s.radius[i], s.pos[i], s.v[i], s.w[i], s.force(i), s.torque(i)};
   int n = static_cast<int>(mine.size() * sizeof(ParticleState));
   std::vector<int> counts(static_cast<size_t>(comm.size())), displs(counts.size());
   MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm.raw());

@@ -73,7 +73,7 @@ void Simulation::inject_fault() {
   for (Index i = 0; i < s.n_owned; ++i) {
     if (s.gid[i] != 0) continue;
     if (force)
-      s.f[i][1] = INFINITY;
+      s.force(i)[1] = INFINITY;
     else
       s.v[i][0] = NAN;
     engine_->mark_non_finite();

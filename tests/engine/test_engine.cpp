@@ -63,8 +63,8 @@ Snapshot gather(const Engine& e) {
   const ParticleStore& s = e.store();
   for (Index i = 0; i < s.n_owned; ++i) {
     ids.push_back(static_cast<int>(s.gid[i]));
-    const Vec3 x = e.box().position(s.pos[i]);
-    for (const Vec3* v : {&x, &s.v[i], &s.f[i]}) mine.insert(mine.end(), v->data(), v->data() + 3);
+    const Vec3 x = e.box().position(s.pos[i]), f = s.force(i);
+    for (const Vec3* v : {&x, &s.v[i], &f}) mine.insert(mine.end(), v->data(), v->data() + 3);
   }
   const int P = e.comm().size();
   int n = static_cast<int>(ids.size());
@@ -202,7 +202,7 @@ TEST(Engine, MemoryAccountCoversTheLiveStructures) {
   }
   const std::int64_t per_particle = static_cast<std::int64_t>(e.store().packed_size(~0u));
   EXPECT_GE(parts.at("store"), e.store().size() * per_particle);
-  EXPECT_GE(per_particle, 276);  // the fields of docs/performance.md "Memory"
+  EXPECT_GE(per_particle, 292);  // the fields of docs/performance.md "Memory"
   const std::int64_t per_entry = 2 * sizeof(Index) + sizeof(Vec3) + 1;
   EXPECT_GE(parts.at("pair list"), static_cast<std::int64_t>(e.pairs().size()) * per_entry);
   EXPECT_GT(e.pairs().size(), 0u);

@@ -93,46 +93,20 @@ struct alignas(64) PackedParticle<true> {
 };
 static_assert(sizeof(PackedParticle<false>) == 64 && sizeof(PackedParticle<true>) == 128, "1 or 2 cache lines");
 
-// A particle's force (and torque) sums during the loop: one line per partner in the scatter
-// instead of one or two in each of f and t. Copied to the store after the loop. Each vector is
-// padded to 32 bytes, {x, y, z, 0}, so that the scatter adds a pair's force or torque with one
-// 4-wide operation (the pad takes 0 + 0 and stays 0; it is never read).
-template <bool Friction>
-struct alignas(32) PackedSums {
-  double f[3];
-  double pad_f;
-};
-template <>
-struct alignas(64) PackedSums<true> {
-  double f[3];
-  double pad_f;
-  double t[3];
-  double pad_t;
-};
-static_assert(sizeof(PackedSums<false>) == 32 && sizeof(PackedSums<true>) == 64, "half or one cache line");
-static_assert(offsetof(PackedSums<true>, t) == 32, "f and t each in one aligned 32-byte half");
-
 // The force loop's per-evaluation scratch, kept between calls so that it is allocated once (it
-// grows with the store: 96 or 192 bytes per particle, owned or ghost).
+// grows with the store: 64 or 128 bytes per particle, owned or ghost). The sums are not scratch:
+// the loop adds each particle's force (and torque) straight into the store's records
+// (ParticleStore::force_torque; frictionless, their torque halves are left as they are).
 struct ForceWorkspace {
   std::vector<PackedParticle<false>> particles0;
   std::vector<PackedParticle<true>> particles1;
-  std::vector<PackedSums<false>> sums0;
-  std::vector<PackedSums<true>> sums1;
-  size_t bytes() const { return bytes_of(particles0) + bytes_of(particles1) + bytes_of(sums0) + bytes_of(sums1); }
+  size_t bytes() const { return bytes_of(particles0) + bytes_of(particles1); }
   template <bool Friction>
   std::vector<PackedParticle<Friction>>& particles() {
     if constexpr (Friction)
       return particles1;
     else
       return particles0;
-  }
-  template <bool Friction>
-  std::vector<PackedSums<Friction>>& sums() {
-    if constexpr (Friction)
-      return sums1;
-    else
-      return sums0;
   }
 };
 

@@ -23,6 +23,8 @@ struct ParticleRow {
 };
 
 // fn(name, description, row member, store field) for every field of a row, in checkpoint order.
+// The store field is a member pointer, or for the force and torque (which share one record per
+// particle, ForceTorque) a function of the store and an index (store_element reads either).
 template <class Fn>
 void for_each_row_field(Fn&& fn) {
   fn("id", "particle id (row = id)", &ParticleRow::id, &ParticleStore::gid);
@@ -36,8 +38,19 @@ void for_each_row_field(Fn&& fn) {
   fn("inertia", "moment of inertia", &ParticleRow::inertia, &ParticleStore::inertia);
   fn("velocity", "velocity (peculiar, full step)", &ParticleRow::v, &ParticleStore::v);
   fn("angular_velocity", "angular velocity (full step)", &ParticleRow::w, &ParticleStore::w);
-  fn("force", "force of the last evaluation (starts the next step)", &ParticleRow::f, &ParticleStore::f);
-  fn("torque", "torque of the last evaluation", &ParticleRow::t, &ParticleStore::t);
+  fn("force", "force of the last evaluation (starts the next step)", &ParticleRow::f,
+     [](auto& s, Index i) { return s.force(i); });
+  fn("torque", "torque of the last evaluation", &ParticleRow::t, [](auto& s, Index i) { return s.torque(i); });
+}
+
+// Element i of a store field as for_each_row_field names it (a reference, or a map of the record).
+template <class S, class T>
+decltype(auto) store_element(S& s, std::vector<T> ParticleStore::*field, Index i) {
+  return (s.*field)[static_cast<size_t>(i)];
+}
+template <class S, class Get>
+auto store_element(S& s, Get get, Index i) {
+  return get(s, i);
 }
 
 // Store particle i as a row, and a row into store slot i (with the fields derived from it:
@@ -45,13 +58,13 @@ void for_each_row_field(Fn&& fn) {
 inline ParticleRow row_of_store(const ParticleStore& s, Index i) {
   ParticleRow r;
   for_each_row_field([&](const char*, const char*, auto row_member, auto store_field) {
-    r.*row_member = (s.*store_field)[static_cast<size_t>(i)];
+    r.*row_member = store_element(s, store_field, i);
   });
   return r;
 }
 inline void store_row(ParticleStore& s, Index i, const ParticleRow& r) {
   for_each_row_field([&](const char*, const char*, auto row_member, auto store_field) {
-    (s.*store_field)[static_cast<size_t>(i)] = r.*row_member;
+    store_element(s, store_field, i) = r.*row_member;
   });
   s.vh[i] = s.vp[i] = r.v;
   s.wh[i] = s.wp[i] = r.w;

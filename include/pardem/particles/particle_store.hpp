@@ -3,6 +3,7 @@
 // of other ranks' particles near this rank's region) in [n_owned, size()).
 // Every per-particle field is listed once in visit(), tagged with the communications it takes
 // part in; packing, migration, permutation and resizing are written once over that list.
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <vector>
@@ -21,6 +22,17 @@ enum FieldGroup : unsigned {
   kForwardFriction = 8u  // per-step ghost update, only when the scene has friction
 };
 
+// A particle's force and torque of the last evaluation, each padded to 32 bytes {x, y, z, 0}:
+// the force loop sums straight into these records (one cache line per partner, a 4-wide addition
+// per vector; the pads take 0 + 0 and are never read), with no copy of its own beside the store.
+struct alignas(64) ForceTorque {
+  double f[3] = {0.0, 0.0, 0.0};
+  double pad_f = 0.0;
+  double t[3] = {0.0, 0.0, 0.0};
+  double pad_t = 0.0;
+};
+static_assert(sizeof(ForceTorque) == 64 && offsetof(ForceTorque, t) == 32, "f and t: the two halves of a line");
+
 struct ParticleStore {
   Index n_owned = 0;
 
@@ -32,7 +44,7 @@ struct ParticleStore {
   std::vector<Vec3> v, w;                     // full-step translational and angular velocity (owned)
   std::vector<Vec3> vh, wh;                   // half-step velocities: tangential spring increment
   std::vector<Vec3> vp, wp;                   // predicted full-step velocities: dissipative forces
-  std::vector<Vec3> f, t;                     // force and torque of the last evaluation
+  std::vector<ForceTorque> force_torque;      // force(i), torque(i)
 
   template <class Fn>
   void visit(Fn&& fn) {
@@ -49,8 +61,14 @@ struct ParticleStore {
     fn(wh, kExchange | kBorder | kForwardFriction);
     fn(vp, kExchange | kBorder | kForward);
     fn(wp, kExchange | kBorder | kForwardFriction);
-    fn(f, kExchange);
-    fn(t, kExchange);
+    fn(force_torque, kExchange);
+  }
+
+  Eigen::Map<Vec3> force(Index i) { return Eigen::Map<Vec3>(force_torque[static_cast<size_t>(i)].f); }
+  Eigen::Map<Vec3> torque(Index i) { return Eigen::Map<Vec3>(force_torque[static_cast<size_t>(i)].t); }
+  Eigen::Map<const Vec3> force(Index i) const { return Eigen::Map<const Vec3>(force_torque[static_cast<size_t>(i)].f); }
+  Eigen::Map<const Vec3> torque(Index i) const {
+    return Eigen::Map<const Vec3>(force_torque[static_cast<size_t>(i)].t);
   }
 
   Index size() const { return static_cast<Index>(gid.size()); }
