@@ -52,20 +52,19 @@ const PackedParticle<Friction>* pack_particles(const ParticleStore& s, std::vect
   return r;
 }
 
-// Every particle's sums at zero: the store's force (and, with friction, torque) records, which the
-// loop adds to. Frictionless, the torques stay as they were (the loop never wrote them).
+// Every particle's sums at zero: with friction the store's records, which the loop adds to;
+// frictionless the workspace's own (the store's torques stay as they were: never written).
 template <bool Friction>
-ForceTorque* zeroed_sums(ParticleStore& s) {
+PackedSums<Friction>* zeroed_sums(ParticleStore& s, ForceWorkspace& work) {
   const size_t n = static_cast<size_t>(s.size());
-  ForceTorque* __restrict r = s.force_torque.data();
-  for (size_t i = 0; i < n; ++i) {
-    if constexpr (Friction) {
-      r[i] = ForceTorque{};
-    } else {
-      r[i].f[0] = r[i].f[1] = r[i].f[2] = 0.0;
-      r[i].pad_f = 0.0;
-    }
+  PackedSums<Friction>* __restrict r;
+  if constexpr (Friction) {
+    r = s.force_torque.data();
+  } else {
+    if (work.sums0.size() < n) resize_sparingly(work.sums0, n);
+    r = work.sums0.data();
   }
+  for (size_t i = 0; i < n; ++i) r[i] = PackedSums<Friction>{};
   return r;
 }
 
@@ -192,7 +191,7 @@ constexpr size_t kAhead = 16;
 template <bool Friction>
 __attribute__((always_inline)) inline void prefetch_partner(const Index* hi, size_t k, size_t npairs,
                                                             const PackedParticle<Friction>* rec,
-                                                            const ForceTorque* acc) {
+                                                            const PackedSums<Friction>* acc) {
   if (k >= npairs) return;
   const size_t j = static_cast<size_t>(hi[k]);
   __builtin_prefetch(rec + j);
@@ -200,13 +199,19 @@ __attribute__((always_inline)) inline void prefetch_partner(const Index* hi, siz
   __builtin_prefetch(acc + j, 1);
 }
 
-// Background damping of the owned particles, in place in the sums (acc: the store's records),
-// after the contacts, so each particle's sum keeps its canonical order; the ghosts' sums are their
-// forces as they are. With `kick`, each owned particle's kick follows its force and torque in the
-// same pass, from the values in registers: one pass over the particles instead of two.
+// The sums to the store's records (with friction, acc is them: in place), with background damping
+// of the owned particles after the contacts, so each particle's sum keeps its canonical order.
+// With `kick`, each owned particle's kick follows its force and torque in the same pass, from the
+// values in registers: one pass over the particles instead of two.
 template <bool Friction>
-bool copy_out(ParticleStore& s, ForceTorque* __restrict acc, const BackgroundDamping& bg, bool kick, double dt) {
-  const size_t nown = static_cast<size_t>(s.n_owned);
+bool copy_out(ParticleStore& s, PackedSums<Friction>* __restrict acc, const BackgroundDamping& bg, bool kick,
+              double dt) {
+  const size_t n = static_cast<size_t>(s.size()), nown = static_cast<size_t>(s.n_owned);
+  ForceTorque* out;  // (based on acc with friction)
+  if constexpr (Friction)
+    out = acc;
+  else
+    out = s.force_torque.data();
   const double* __restrict vp = components(s.vp);
   const double* __restrict wp = components(s.wp);
   const double ct = bg.translational, cr = bg.rotational;
@@ -215,14 +220,17 @@ bool copy_out(ParticleStore& s, ForceTorque* __restrict acc, const BackgroundDam
   for (size_t i = 0; i < nown; ++i) {
     double fi[3], ti[3];
     for (int a = 0; a < 3; ++a) fi[a] = ct > 0.0 ? acc[i].f[a] - ct * vp[3 * i + a] : acc[i].f[a];
-    for (int a = 0; a < 3; ++a) acc[i].f[a] = fi[a];
+    for (int a = 0; a < 3; ++a) out[i].f[a] = fi[a];
     if (kick) finite &= k.translation(i, fi);
     if constexpr (Friction) {
       for (int a = 0; a < 3; ++a) ti[a] = cr > 0.0 ? acc[i].t[a] - cr * wp[3 * i + a] : acc[i].t[a];
-      for (int a = 0; a < 3; ++a) acc[i].t[a] = ti[a];
+      for (int a = 0; a < 3; ++a) out[i].t[a] = ti[a];
       if (kick) finite &= k.rotation(i, ti);
     }
   }
+  if constexpr (!Friction)
+    for (size_t i = nown; i < n; ++i)
+      for (int a = 0; a < 3; ++a) out[i].f[a] = acc[i].f[a];
   return finite;
 }
 
@@ -248,7 +256,8 @@ __attribute__((always_inline)) inline v4d lane_vector(const double (&row)[3][con
 // One lane's force and torques added to the padded sums of i and j, 4-wide (per component the
 // additions of a scalar loop; the pads take 0 + 0). Not __restrict: lane l + 1's i may be lane l's j.
 template <bool Friction>
-__attribute__((always_inline)) inline void add_lane(ForceTorque* acc, Index i, Index j, v4d vf, v4d vti, v4d vtj) {
+__attribute__((always_inline)) inline void add_lane(PackedSums<Friction>* acc, Index i, Index j, v4d vf, v4d vti,
+                                                    v4d vtj) {
   v4d* ai = reinterpret_cast<v4d*>(acc + i);
   v4d* aj = reinterpret_cast<v4d*>(acc + j);
   ai[0] = ai[0] + vf;

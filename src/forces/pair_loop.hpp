@@ -85,7 +85,7 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const Law& law,
   size_t slot[kBatch];
   int nb = 0;
   bool check_worst = true;
-  ForceTorque* __restrict acc = zeroed_sums<Friction>(s);
+  PackedSums<Friction>* __restrict acc = zeroed_sums<Friction>(s, work);
   // Law on the batch's lanes, then the results to the particles in list order, lane by lane (a
   // particle may be in consecutive lanes), each as 4-wide additions (add_lane).
   auto scatter_lane = [&](int l, v4d vf, v4d vti, v4d vtj) __attribute__((always_inline)) {

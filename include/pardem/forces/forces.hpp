@@ -9,6 +9,7 @@
 // Variants give the same numbers as the general kernel with those terms set to zero.
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include "pardem/box/box.hpp"
@@ -93,14 +94,26 @@ struct alignas(64) PackedParticle<true> {
 };
 static_assert(sizeof(PackedParticle<false>) == 64 && sizeof(PackedParticle<true>) == 128, "1 or 2 cache lines");
 
+// The force loop's sums: with friction the store's records themselves (ParticleStore::force_torque:
+// each particle's force and torque added in place); frictionless, records of their own, the force
+// padded to 32 bytes {x, y, z, 0} (the scatter adds it 4-wide; the pad takes 0 + 0 and is never
+// read), copied to the store after the loop: the store's 64-byte records in the scatter made the
+// frictionless pair loop slower (docs/performance.md, "Steady memory").
+struct alignas(32) ForceSum {
+  double f[3];
+  double pad_f;
+};
+static_assert(sizeof(ForceSum) == 32, "half a cache line");
+template <bool Friction>
+using PackedSums = std::conditional_t<Friction, ForceTorque, ForceSum>;
+
 // The force loop's per-evaluation scratch, kept between calls so that it is allocated once (it
-// grows with the store: 64 or 128 bytes per particle, owned or ghost). The sums are not scratch:
-// the loop adds each particle's force (and torque) straight into the store's records
-// (ParticleStore::force_torque; frictionless, their torque halves are left as they are).
+// grows with the store: 128 bytes per particle with friction, 96 without, owned or ghost).
 struct ForceWorkspace {
   std::vector<PackedParticle<false>> particles0;
   std::vector<PackedParticle<true>> particles1;
-  size_t bytes() const { return bytes_of(particles0) + bytes_of(particles1); }
+  std::vector<ForceSum> sums0;  // (frictionless only)
+  size_t bytes() const { return bytes_of(particles0) + bytes_of(particles1) + bytes_of(sums0); }
   template <bool Friction>
   std::vector<PackedParticle<Friction>>& particles() {
     if constexpr (Friction)
