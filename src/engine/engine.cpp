@@ -103,9 +103,10 @@ void Engine::rebuild_with(std::vector<R>& records, bool new_keys, bool migrate) 
     ScopedTimer h(timers_, Section::Halo);
     halo_->build_ghosts(store_, halo);
   }
-  build_cells(store_, box_, cutoff_, begin, width, halo, cells_);
+  CellGrid cells;  // read only by the list's build: not held between rebuilds
+  build_cells(store_, box_, cutoff_, begin, width, halo, cells);
   NeighborStats stats;
-  build_pair_list(store_, box_, cells_, config_.skin, records, list_, stats);
+  build_pair_list(store_, box_, cells, config_.skin, records, list_, stats);
   memory_mark("rebuild (list built, records still held)");
   std::vector<R>().swap(records);  // in the list now; extracted again at the next rebuild
   ++rebuilds_;
@@ -186,8 +187,7 @@ StepVotes Engine::step(const Vec3& next_box, bool record, StepVotes votes) {
 std::vector<std::pair<const char*, std::int64_t>> Engine::memory() const {
   auto b = [](size_t n) { return static_cast<std::int64_t>(n); };
   return {{"store", b(store_.bytes())}, {"pair list", b(list_.bytes())},    {"force scratch", b(force_work_.bytes())},
-          {"tally", b(tally_.bytes())}, {"history", b(bytes_of(records_))}, {"cells", b(cells_.bytes())},
-          {"halo", b(halo_->bytes())}};
+          {"tally", b(tally_.bytes())}, {"history", b(bytes_of(records_))}, {"halo", b(halo_->bytes())}};
 }
 
 void Engine::watch_stress(bool on) {
@@ -259,7 +259,7 @@ void Engine::check_step(const std::array<double, 6>& red, const std::array<doubl
           "non-finite state after step %lld (t = %.6g): particle %u at (%.6g, %.6g, %.6g) has "
           "v = (%.4g, %.4g, %.4g), f = (%.4g, %.4g, %.4g); dt = %.4g = tc_min / %.4g",
           static_cast<long long>(step_), time_, store_.gid[i], x[0], x[1], x[2], store_.v[i][0], store_.v[i][1],
-          store_.v[i][2], store_.f[i][0], store_.f[i][1], store_.f[i][2], dt, tc / dt);
+          store_.v[i][2], store_.force(i)[0], store_.force(i)[1], store_.force(i)[2], dt, tc / dt);
     }
     stop_numerical(non_finite_, msg);
   }

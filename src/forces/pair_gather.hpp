@@ -52,11 +52,18 @@ const PackedParticle<Friction>* pack_particles(const ParticleStore& s, std::vect
   return r;
 }
 
-// Every particle's sums at zero.
+// Every particle's sums at zero: with friction the store's records, which the loop adds to;
+// frictionless the workspace's own (the store's torques stay as they were: never written).
 template <bool Friction>
-PackedSums<Friction>* zeroed_sums(size_t n, std::vector<PackedSums<Friction>>& v) {
-  if (v.size() < n) resize_sparingly(v, n);
-  PackedSums<Friction>* __restrict r = v.data();
+PackedSums<Friction>* zeroed_sums(ParticleStore& s, ForceWorkspace& work) {
+  const size_t n = static_cast<size_t>(s.size());
+  PackedSums<Friction>* __restrict r;
+  if constexpr (Friction) {
+    r = s.force_torque.data();
+  } else {
+    if (work.sums0.size() < n) resize_sparingly(work.sums0, n);
+    r = work.sums0.data();
+  }
   for (size_t i = 0; i < n; ++i) r[i] = PackedSums<Friction>{};
   return r;
 }
@@ -175,8 +182,8 @@ __attribute__((always_inline)) inline void gather_group(int l, const PackedParti
 }
 
 // What the pair loop reads and writes of the higher member j of the entry kAhead places ahead
-// (its packed record and sums: 2 or 3 cache lines), requested now. The partners are what misses
-// the caches: the lower members and the list are read in memory order, which the hardware
+// (its packed record and its sums in the store: 2 or 3 cache lines), requested now. The partners
+// are what misses the caches: the lower members and the list are read in memory order, which the hardware
 // prefetcher follows, but j jumps (Morton order). Measured (docs/performance.md, median pair time,
 // prefetch of the separate arrays): -27 % at N = 9261 and -49 % at N = 250047, where the state no
 // longer fits the L3 and every miss waits for memory. A prefetch changes no value and cannot fault.
@@ -192,17 +199,19 @@ __attribute__((always_inline)) inline void prefetch_partner(const Index* hi, siz
   if constexpr (Sums) __builtin_prefetch(acc + j, 1);  // (no sums when inspecting)
 }
 
-// The sums to the store (the same values: each started at zero and took the same additions in the
-// same order), with background damping of the owned particles after the contacts, so each
-// particle's sum keeps its canonical order. With `kick`, each owned particle's kick follows its
-// force and torque in the same pass, from the values in registers: one pass over the particles
-// instead of two.
+// The sums to the store's records (with friction, acc is them: in place), with background damping
+// of the owned particles after the contacts, so each particle's sum keeps its canonical order.
+// With `kick`, each owned particle's kick follows its force and torque in the same pass, from the
+// values in registers: one pass over the particles instead of two.
 template <bool Friction>
-bool copy_out(ParticleStore& s, const PackedSums<Friction>* __restrict acc, const BackgroundDamping& bg, bool kick,
+bool copy_out(ParticleStore& s, PackedSums<Friction>* __restrict acc, const BackgroundDamping& bg, bool kick,
               double dt) {
   const size_t n = static_cast<size_t>(s.size()), nown = static_cast<size_t>(s.n_owned);
-  double* __restrict force = components(s.f);
-  double* __restrict torque = components(s.t);
+  ForceTorque* out;  // (based on acc with friction)
+  if constexpr (Friction)
+    out = acc;
+  else
+    out = s.force_torque.data();
   const double* __restrict vp = components(s.vp);
   const double* __restrict wp = components(s.wp);
   const double ct = bg.translational, cr = bg.rotational;
@@ -211,19 +220,17 @@ bool copy_out(ParticleStore& s, const PackedSums<Friction>* __restrict acc, cons
   for (size_t i = 0; i < nown; ++i) {
     double fi[3], ti[3];
     for (int a = 0; a < 3; ++a) fi[a] = ct > 0.0 ? acc[i].f[a] - ct * vp[3 * i + a] : acc[i].f[a];
-    for (int a = 0; a < 3; ++a) force[3 * i + a] = fi[a];
+    for (int a = 0; a < 3; ++a) out[i].f[a] = fi[a];
     if (kick) finite &= k.translation(i, fi);
     if constexpr (Friction) {
       for (int a = 0; a < 3; ++a) ti[a] = cr > 0.0 ? acc[i].t[a] - cr * wp[3 * i + a] : acc[i].t[a];
-      for (int a = 0; a < 3; ++a) torque[3 * i + a] = ti[a];
+      for (int a = 0; a < 3; ++a) out[i].t[a] = ti[a];
       if (kick) finite &= k.rotation(i, ti);
     }
   }
-  for (size_t i = nown; i < n; ++i) {
-    for (int a = 0; a < 3; ++a) force[3 * i + a] = acc[i].f[a];
-    if constexpr (Friction)
-      for (int a = 0; a < 3; ++a) torque[3 * i + a] = acc[i].t[a];
-  }
+  if constexpr (!Friction)
+    for (size_t i = nown; i < n; ++i)
+      for (int a = 0; a < 3; ++a) out[i].f[a] = acc[i].f[a];
   return finite;
 }
 

@@ -106,7 +106,7 @@ void pair_loop(ParticleStore& s, PairList& list, const Box& box, const Law& law,
   size_t slot[kBatch];
   int nb = 0;
   bool check_worst = true;
-  PackedSums<Friction>* __restrict acc = Writes ? zeroed_sums<Friction>(s.size(), work.sums<Friction>()) : nullptr;
+  PackedSums<Friction>* __restrict acc = Writes ? zeroed_sums<Friction>(s, work) : nullptr;
   std::conditional_t<Record, SampleChunk, NoChunk> chunk;
   // Law on the batch's lanes, then the results to the particles in list order, lane by lane (a
   // particle may be in consecutive lanes), each as 4-wide additions (add_lane).

@@ -63,8 +63,8 @@ Snapshot gather(const Engine& e) {
   const ParticleStore& s = e.store();
   for (Index i = 0; i < s.n_owned; ++i) {
     ids.push_back(static_cast<int>(s.gid[i]));
-    const Vec3 x = e.box().position(s.pos[i]);
-    for (const Vec3* v : {&x, &s.v[i], &s.f[i]}) mine.insert(mine.end(), v->data(), v->data() + 3);
+    const Vec3 x = e.box().position(s.pos[i]), f = s.force(i);
+    for (const Vec3* v : {&x, &s.v[i], &f}) mine.insert(mine.end(), v->data(), v->data() + 3);
   }
   const int P = e.comm().size();
   int n = static_cast<int>(ids.size());
@@ -319,14 +319,19 @@ TEST(Engine, InspectingEvaluationTalliesWithoutChangingTheState) {
            lattice_rows(comm, box, n, a, d, 0.05), {}, EngineStart::Fresh);
   for (int k = 0; k < 60; ++k) e.step(box.lengths() * (1.0 - 1e-4 * k), false);  // springs loaded
   const std::vector<double> f0 = e.owned_forces();
-  const std::vector<Vec3> t0(e.store().t.begin(), e.store().t.begin() + e.store().n_owned);
+  auto torques = [&] {
+    std::vector<Vec3> t;
+    for (Index i = 0; i < e.store().n_owned; ++i) t.push_back(e.store().torque(i));
+    return t;
+  };
+  const std::vector<Vec3> t0 = torques();
   const std::vector<Vec3> xi0 = e.pairs().xi;
   const std::vector<std::uint8_t> state0 = e.pairs().state;
   e.record_without_advancing();
   ASSERT_TRUE(e.tally_current());
   const ContactSums inspected = e.contact_sums();
   EXPECT_EQ(e.owned_forces(), f0);
-  EXPECT_TRUE(std::equal(t0.begin(), t0.end(), e.store().t.begin()));
+  EXPECT_EQ(torques(), t0);
   EXPECT_EQ(e.pairs().xi, xi0);
   EXPECT_EQ(e.pairs().state, state0);
   std::int64_t loaded = 0;

@@ -11,6 +11,7 @@
 // Variants give the same numbers as the general kernel with those terms set to zero.
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include "pardem/box/box.hpp"
@@ -111,46 +112,32 @@ struct alignas(64) PackedParticle<true> {
 };
 static_assert(sizeof(PackedParticle<false>) == 64 && sizeof(PackedParticle<true>) == 128, "1 or 2 cache lines");
 
-// A particle's force (and torque) sums during the loop: one line per partner in the scatter
-// instead of one or two in each of f and t. Copied to the store after the loop. Each vector is
-// padded to 32 bytes, {x, y, z, 0}, so that the scatter adds a pair's force or torque with one
-// 4-wide operation (the pad takes 0 + 0 and stays 0; it is never read).
+// The force loop's sums: with friction the store's records themselves (ParticleStore::force_torque:
+// each particle's force and torque added in place); frictionless, records of their own, the force
+// padded to 32 bytes {x, y, z, 0} (the scatter adds it 4-wide; the pad takes 0 + 0 and is never
+// read), copied to the store after the loop: the store's 64-byte records in the scatter made the
+// frictionless pair loop slower (docs/performance.md, "Steady memory").
+struct alignas(32) ForceSum {
+  double f[3];
+  double pad_f;
+};
+static_assert(sizeof(ForceSum) == 32, "half a cache line");
 template <bool Friction>
-struct alignas(32) PackedSums {
-  double f[3];
-  double pad_f;
-};
-template <>
-struct alignas(64) PackedSums<true> {
-  double f[3];
-  double pad_f;
-  double t[3];
-  double pad_t;
-};
-static_assert(sizeof(PackedSums<false>) == 32 && sizeof(PackedSums<true>) == 64, "half or one cache line");
-static_assert(offsetof(PackedSums<true>, t) == 32, "f and t each in one aligned 32-byte half");
+using PackedSums = std::conditional_t<Friction, ForceTorque, ForceSum>;
 
 // The force loop's per-evaluation scratch, kept between calls so that it is allocated once (it
-// grows with the store: 96 or 192 bytes per particle, owned or ghost).
+// grows with the store: 128 bytes per particle with friction, 96 without, owned or ghost).
 struct ForceWorkspace {
   std::vector<PackedParticle<false>> particles0;
   std::vector<PackedParticle<true>> particles1;
-  std::vector<PackedSums<false>> sums0;
-  std::vector<PackedSums<true>> sums1;
-  size_t bytes() const { return bytes_of(particles0) + bytes_of(particles1) + bytes_of(sums0) + bytes_of(sums1); }
+  std::vector<ForceSum> sums0;  // (frictionless only)
+  size_t bytes() const { return bytes_of(particles0) + bytes_of(particles1) + bytes_of(sums0); }
   template <bool Friction>
   std::vector<PackedParticle<Friction>>& particles() {
     if constexpr (Friction)
       return particles1;
     else
       return particles0;
-  }
-  template <bool Friction>
-  std::vector<PackedSums<Friction>>& sums() {
-    if constexpr (Friction)
-      return sums1;
-    else
-      return sums0;
   }
 };
 
