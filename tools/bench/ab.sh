@@ -15,7 +15,7 @@ for r in $(seq "$repeats"); do
   for bin in "$a" "$b"; do
     rm -rf "$out/run"  # (a run refuses a folder with another run's outputs)
     log=$(mpirun -np "$ranks" "$bin" "$job" --output "$out/run" 2>&1)
-    total=$(grep -o "in [0-9.]* s wall" <<<"$log" | awk '{print $2}')
+    total=$(grep -o "done: [0-9]* steps in [0-9.]* s wall," <<<"$log" | awk '{print $5}')  # (the run's line, not a phase's)
     pair=$(grep -o "pair [0-9.]*/" <<<"$log" | head -1 | tr -d / | awk '{print $2}')
     integ=$(grep -o "integrate [0-9.]*/" <<<"$log" | head -1 | tr -d / | awk '{print $2}')
     echo "$bin total $total pair $pair integrate $integ" | tee -a "$out/all"

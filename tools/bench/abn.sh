@@ -18,7 +18,7 @@ for r in $(seq "$reps"); do
     pair=$(grep -o "pair [0-9.]*/" <<<"$log" | head -1 | tr -d / | awk '{print $2}')
     integ=$(grep -o "integrate [0-9.]*/" <<<"$log" | head -1 | tr -d / | awk '{print $2}')
     nbr=$(grep -o "neighbors [0-9.]*/" <<<"$log" | head -1 | tr -d / | awk '{print $2}')
-    total=$(grep -o "in [0-9.]* s wall" <<<"$log" | awk '{print $2}')
+    total=$(grep -o "done: [0-9]* steps in [0-9.]* s wall," <<<"$log" | awk '{print $5}')  # (the run's line, not a phase's)
     echo "$b pair $pair total $total integrate $integ neighbors $nbr load $(cut -d' ' -f1 /proc/loadavg)" |
       tee -a "$out/all"
   done
