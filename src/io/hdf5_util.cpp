@@ -30,11 +30,16 @@ std::uint64_t row_hash(std::uint64_t row, const unsigned char* p, size_t n) {
   return h;
 }
 
-std::uint64_t checksum(const Comm& comm, std::int64_t offset, std::int64_t count, size_t row_bytes, const void* data) {
+std::uint64_t local_checksum(std::int64_t offset, std::int64_t count, size_t row_bytes, const void* data) {
   std::uint64_t sum = 0;
   const unsigned char* p = static_cast<const unsigned char*>(data);
   for (std::int64_t r = 0; r < count; ++r)
     sum += row_hash(static_cast<std::uint64_t>(offset + r), p + static_cast<size_t>(r) * row_bytes, row_bytes);
+  return sum;
+}
+
+std::uint64_t checksum(const Comm& comm, std::int64_t offset, std::int64_t count, size_t row_bytes, const void* data) {
+  std::uint64_t sum = local_checksum(offset, count, row_bytes, data);
   MPI_Allreduce(MPI_IN_PLACE, &sum, 1, MPI_UINT64_T, MPI_SUM, comm.raw());
   return sum;
 }
@@ -171,16 +176,25 @@ void read_attribute_u64(hid_t obj, const char* name, std::uint64_t* values, int 
   read_numeric(obj, name, H5T_NATIVE_UINT64, values, n);
 }
 
-std::uint64_t write_rows(const Comm& comm, hid_t parent, const char* name, hid_t type, size_t elem_size,
-                         std::int64_t total, int width, std::int64_t offset, std::int64_t count, const void* data,
-                         const char* description) {
-  const int rank = width == 1 ? 1 : 2;
+RowsDataset::RowsDataset(hid_t parent, const char* name, hid_t type, size_t elem_size, std::int64_t total, int width,
+                         const char* description)
+    : name_(name), type_(type), row_bytes_(elem_size * static_cast<size_t>(width)), total_(total), width_(width) {
   hsize_t dims[2] = {static_cast<hsize_t>(total), static_cast<hsize_t>(width)};
-  Handle fspace(H5Screate_simple(rank, dims, nullptr), H5Sclose);
-  Handle d(H5Dcreate2(parent, name, type, fspace.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
-  if (!d.valid()) throw std::runtime_error(std::string("cannot create dataset ") + name);
+  Handle fspace(H5Screate_simple(width == 1 ? 1 : 2, dims, nullptr), H5Sclose);
+  d_ = Handle(H5Dcreate2(parent, name, type, fspace.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  if (!d_.valid()) throw std::runtime_error(std::string("cannot create dataset ") + name);
+  // (Parallel HDF5 allocates a dataset's space when it is created: the data written later does not
+  // move what these attributes allocate.)
+  const std::uint64_t none = 0;
+  write_attribute_u64(d_.get(), "checksum", &none, 1);
+  write_attribute(d_.get(), "description", std::string(description));
+}
+
+void RowsDataset::write(const Comm& comm, std::int64_t offset, std::int64_t count, const void* data) {
+  const int rank = width_ == 1 ? 1 : 2;
+  Handle fspace(H5Dget_space(d_.get()), H5Sclose);
   hsize_t start[2] = {static_cast<hsize_t>(offset), 0},
-          cnt[2] = {static_cast<hsize_t>(count), static_cast<hsize_t>(width)};
+          cnt[2] = {static_cast<hsize_t>(count), static_cast<hsize_t>(width_)};
   Handle mspace(H5Screate_simple(rank, cnt, nullptr), H5Sclose);
   if (count > 0) {
     H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, start, nullptr, cnt, nullptr);
@@ -191,14 +205,28 @@ std::uint64_t write_rows(const Comm& comm, hid_t parent, const char* name, hid_t
   Handle x = collective();
   // (HDF5 cannot transfer to a zero-size dataset; the same on every rank.) A full disk may fail
   // the write on one rank only: agree before anyone throws (or the others would hang).
-  const bool failed = total > 0 && H5Dwrite(d.get(), type, mspace.get(), fspace.get(), x.get(), data) < 0;
+  const bool failed = total_ > 0 && H5Dwrite(d_.get(), type_, mspace.get(), fspace.get(), x.get(), data) < 0;
   const std::string why = failed ? error_text() : "";
   if (comm.any(failed))
-    throw std::runtime_error(std::string("cannot write dataset '") + name + "'" + (why.empty() ? "" : ": " + why));
-  const std::uint64_t sum = checksum(comm, offset, count, elem_size * static_cast<size_t>(width), data);
-  write_attribute_u64(d.get(), "checksum", &sum, 1);
-  write_attribute(d.get(), "description", std::string(description));
+    throw std::runtime_error("cannot write dataset '" + name_ + "'" + (why.empty() ? "" : ": " + why));
+  sum_ += local_checksum(offset, count, row_bytes_, data);
+}
+
+std::uint64_t RowsDataset::finish(const Comm& comm) {
+  std::uint64_t sum = sum_;  // (a sum of per-row hashes: the same over any slabs)
+  MPI_Allreduce(MPI_IN_PLACE, &sum, 1, MPI_UINT64_T, MPI_SUM, comm.raw());
+  Handle a(H5Aopen(d_.get(), "checksum", H5P_DEFAULT), H5Aclose);
+  check(a.valid() ? H5Awrite(a.get(), H5T_NATIVE_UINT64, &sum) : -1, "cannot write attribute checksum");
+  d_.reset();
   return sum;
+}
+
+std::uint64_t write_rows(const Comm& comm, hid_t parent, const char* name, hid_t type, size_t elem_size,
+                         std::int64_t total, int width, std::int64_t offset, std::int64_t count, const void* data,
+                         const char* description) {
+  RowsDataset d(parent, name, type, elem_size, total, width, description);
+  d.write(comm, offset, count, data);
+  return d.finish(comm);
 }
 
 void read_rows(const Comm& comm, hid_t parent, const char* name, hid_t type, size_t elem_size, std::int64_t total,

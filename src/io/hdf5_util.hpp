@@ -69,8 +69,32 @@ void read_attribute_u64(hid_t obj, const char* name, std::uint64_t* values, int 
 // words (e.g. the MPI-IO error of a full disk), without printing the stack.
 std::string error_text();
 
+// A dataset of `total` rows of `width` elements written in slabs (the rounds of a checkpoint):
+// created at its full size with its attributes (the checksum to come, the description), which
+// lays the file out as a write in one call does; each write() adds its rows' share of the
+// checksum, finish() stores the sum. Collective, every call on every rank.
+class RowsDataset {
+ public:
+  RowsDataset(hid_t parent, const char* name, hid_t type, size_t elem_size, std::int64_t total, int width,
+              const char* description);
+  // This rank's rows [offset, offset + count) (the ranks' slabs of one call do not overlap).
+  void write(const Comm& comm, std::int64_t offset, std::int64_t count, const void* data);
+  // The dataset's checksum (the same on every rank), stored as its attribute.
+  std::uint64_t finish(const Comm& comm);
+
+ private:
+  Handle d_;
+  std::string name_;
+  hid_t type_;
+  size_t row_bytes_;
+  std::int64_t total_;
+  int width_;
+  std::uint64_t sum_ = 0;  // this rank's rows' share
+};
+
 // Collective write of a dataset of `total` rows of `width` elements, this rank's rows starting at
-// `offset`. Returns the dataset's checksum (the same on every rank), stored as its attribute.
+// `offset`, in one slab. Returns the dataset's checksum (the same on every rank), stored as its
+// attribute.
 std::uint64_t write_rows(const Comm& comm, hid_t parent, const char* name, hid_t type, size_t elem_size,
                          std::int64_t total, int width, std::int64_t offset, std::int64_t count, const void* data,
                          const char* description);

@@ -57,24 +57,29 @@ std::vector<T> send_rows(const Comm& comm, std::vector<T>&& rows, Dest dest) {
   return got;
 }
 
-// This rank's block [begin, end) of rows with ids 0..n-1, received, into id order in place (a
-// cycle per misplaced row), not into a second copy.
+// Rows that should hold exactly the ids [begin, begin + size) into id order in place (a cycle per
+// misplaced row), not into a second copy. False if they do not.
+template <class T>
+bool place_by_id(std::vector<T>& got, std::int64_t begin) {
+  for (size_t k = 0; k < got.size(); ++k) {
+    while (true) {
+      const std::int64_t slot = static_cast<std::int64_t>(got[k].id) - begin;
+      if (slot < 0 || slot >= static_cast<std::int64_t>(got.size())) return false;
+      if (static_cast<size_t>(slot) == k) break;
+      if (got[static_cast<size_t>(slot)].id == got[k].id) return false;
+      std::swap(got[k], got[static_cast<size_t>(slot)]);
+    }
+  }
+  return true;
+}
+
+// This rank's block [begin, end) of rows with ids 0..n-1, received, into id order in place.
 template <class T>
 std::vector<T> in_id_order(const Comm& comm, std::vector<T> got, std::int64_t n) {
   const int p = comm.size();
   const std::int64_t begin = block_begin(n, p, comm.rank());
-  if (static_cast<std::int64_t>(got.size()) != block_begin(n, p, comm.rank() + 1) - begin)
+  if (static_cast<std::int64_t>(got.size()) != block_begin(n, p, comm.rank() + 1) - begin || !place_by_id(got, begin))
     throw std::runtime_error("rows are not the ids 0..N-1");
-  for (size_t k = 0; k < got.size(); ++k) {
-    while (true) {
-      const std::int64_t slot = static_cast<std::int64_t>(got[k].id) - begin;
-      if (slot < 0 || slot >= static_cast<std::int64_t>(got.size()))
-        throw std::runtime_error("rows are not the ids 0..N-1");
-      if (static_cast<size_t>(slot) == k) break;
-      if (got[static_cast<size_t>(slot)].id == got[k].id) throw std::runtime_error("rows are not the ids 0..N-1");
-      std::swap(got[k], got[static_cast<size_t>(slot)]);
-    }
-  }
   return got;
 }
 
