@@ -1,8 +1,11 @@
 // Rows in and out of the engine: the start from rows (any rank) and their contacts, owned rows
-// and contacts for a checkpoint, exact contact sums, and the owned-coordinate seams of a minimiser.
+// and contacts for a checkpoint (by window of ids), exact contact sums, and the owned-coordinate
+// seams of a minimiser.
 #include <algorithm>
 #include <cstdlib>
+#include <memory>
 #include <stdexcept>
+#include <utility>
 
 #include "pardem/core/error.hpp"
 #include "pardem/engine/engine.hpp"
@@ -74,22 +77,95 @@ std::vector<HistoryRecord> Engine::records_to_owners(const std::vector<HistoryRe
   return here;
 }
 
-std::vector<ParticleRow> Engine::owned_rows() const {
-  std::vector<ParticleRow> rows(static_cast<size_t>(store_.n_owned));
-  for (Index i = 0; i < store_.n_owned; ++i) rows[static_cast<size_t>(i)] = row_of_store(store_, i);
-  return rows;
+namespace {
+
+// Of the candidates 0..n-1 with keep(i): grouped by window key(i) / w, in key order within each
+// (a counting sort, then a sort per window); start[k] is where window k begins. 4 bytes each.
+template <class Key, class Keep>
+void by_window(size_t n, std::int64_t w, Key key, Keep keep, std::vector<std::uint32_t>& index,
+               std::vector<std::int64_t>& start) {
+  std::int64_t windows = 0;
+  for (size_t i = 0; i < n; ++i)
+    if (keep(i)) windows = std::max<std::int64_t>(windows, key(i) / w + 1);
+  start.assign(static_cast<size_t>(windows + 1), 0);
+  for (size_t i = 0; i < n; ++i)
+    if (keep(i)) ++start[static_cast<size_t>(key(i) / w + 1)];
+  for (size_t k = 1; k < start.size(); ++k) start[k] += start[k - 1];
+  std::vector<std::uint32_t>(static_cast<size_t>(start.back())).swap(index);  // (exactly)
+  std::vector<std::int64_t> at(start.begin(), start.end() - 1);
+  for (size_t i = 0; i < n; ++i)
+    if (keep(i)) index[static_cast<size_t>(at[static_cast<size_t>(key(i) / w)]++)] = static_cast<std::uint32_t>(i);
+  for (size_t k = 0; k + 1 < start.size(); ++k)
+    std::sort(index.begin() + start[k], index.begin() + start[k + 1],
+              [&](std::uint32_t x, std::uint32_t y) { return key(x) < key(y); });
 }
 
-std::vector<HistoryRecord> Engine::owned_contacts() const {
-  std::vector<HistoryRecord> records;
-  for (size_t k = 0; k < list_.size(); ++k) {
-    if (!(list_.state[k] & kTouching)) continue;
-    const Index lo = list_.lo[k], hi = list_.hi[k];
-    if (!store_.owned(store_.gid[lo] < store_.gid[hi] ? lo : hi)) continue;
-    records.push_back(history_of(list_, store_, k));
+// The engine's owned rows and touching contacts for a checkpoint, by window of ids: a window's
+// rows (its contacts) are a range of the owned indices (the list entries that count) grouped by
+// window and in id order (by writer: send_rows need not copy them), made once per checkpoint.
+// Valid while the engine does not step.
+class EngineRows final : public RowSource {
+ public:
+  EngineRows(const ParticleStore& store, const PairList& list) : store_(store), list_(list) {
+    for (Index i = 0; i < store.n_owned; ++i) max_id_ = std::max<std::int64_t>(max_id_, store.gid[i]);
+    for (size_t k = 0; k < list.size(); ++k) {
+      if (!counts(k)) continue;
+      ++contacts_;
+      rolling_ = rolling_ || (list.rolling && (list.xr[k] != Vec3::Zero() || list.xo[k] != 0.0));
+    }
   }
-  return records;
-}
+  std::int64_t particles() const override { return store_.n_owned; }
+  std::int64_t max_id() const override { return max_id_; }
+  std::int64_t contacts() const override { return contacts_; }
+  bool rolling() const override { return rolling_; }
+  void set_window(std::int64_t w) override {
+    w_ = w;
+    by_window(
+        static_cast<size_t>(store_.n_owned), w, [&](size_t i) { return static_cast<std::int64_t>(store_.gid[i]); },
+        [](size_t) { return true; }, rows_, row_start_);
+    by_window(
+        list_.size(), w, [&](size_t k) { return static_cast<std::int64_t>(lower_id(k)); },
+        [&](size_t k) { return counts(k); }, pairs_, pair_start_);
+  }
+  void rows(std::int64_t lo, std::int64_t, std::vector<ParticleRow>& out) const override {
+    const auto [b, e] = range(row_start_, lo);
+    std::vector<ParticleRow> r;
+    r.reserve(static_cast<size_t>(e - b));
+    for (std::int64_t q = b; q < e; ++q)
+      r.push_back(row_of_store(store_, static_cast<Index>(rows_[static_cast<size_t>(q)])));
+    out.swap(r);
+  }
+  void contacts(std::int64_t lo, std::int64_t, std::vector<HistoryRecord>& out) const override {
+    const auto [b, e] = range(pair_start_, lo);
+    std::vector<HistoryRecord> r;
+    r.reserve(static_cast<size_t>(e - b));
+    for (std::int64_t q = b; q < e; ++q) r.push_back(history_of(list_, store_, pairs_[static_cast<size_t>(q)]));
+    out.swap(r);
+  }
+
+ private:
+  GlobalId lower_id(size_t k) const { return std::min(store_.gid[list_.lo[k]], store_.gid[list_.hi[k]]); }
+  // Each touching contact once over all ranks: by the owner of its lower-id particle.
+  bool counts(size_t k) const {
+    const Index lo = list_.lo[k], hi = list_.hi[k];
+    return (list_.state[k] & kTouching) && store_.owned(store_.gid[lo] < store_.gid[hi] ? lo : hi);
+  }
+  std::pair<std::int64_t, std::int64_t> range(const std::vector<std::int64_t>& start, std::int64_t lo) const {
+    const size_t k = static_cast<size_t>(lo / w_);
+    if (k + 1 >= start.size()) return {0, 0};
+    return {start[k], start[k + 1]};
+  }
+  const ParticleStore& store_;
+  const PairList& list_;
+  std::int64_t max_id_ = -1, contacts_ = 0, w_ = 1;
+  bool rolling_ = false;
+  std::vector<std::uint32_t> rows_, pairs_;  // owned indices, list entries: by window, in id order
+  std::vector<std::int64_t> row_start_, pair_start_;
+};
+
+}  // namespace
+
+std::unique_ptr<RowSource> Engine::row_source() const { return std::make_unique<EngineRows>(store_, list_); }
 
 ContactSums Engine::contact_sums() const {
   if (!samples_current_) throw Error("internal: contact_sums() needs a recorded force evaluation");

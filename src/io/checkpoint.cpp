@@ -8,8 +8,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
+#include <type_traits>
 
 #include "checkpoint_contacts.hpp"
 #include "checkpoint_guard.hpp"
@@ -67,17 +69,58 @@ std::int64_t row_bytes() {
 }
 constexpr std::int64_t kContactBytes = 2 * 4 + 3 * 8 + 1;  // pair, spring, state
 
-// One column (a field of every row) to and from its dataset in /particles, rows [begin, begin + count).
-template <class T>
-void write_column(const Comm& comm, hid_t group, const char* name, const char* what, std::int64_t N, std::int64_t begin,
-                  const std::vector<ParticleRow>& rows, T ParticleRow::*member) {
-  using C = ColumnType<T>;
-  static_assert(sizeof(T) == C::size * C::width, "a row field is not a packed array of its elements");
-  std::vector<char> column(rows.size() * sizeof(T));
-  for (size_t k = 0; k < rows.size(); ++k) std::memcpy(column.data() + k * sizeof(T), &(rows[k].*member), sizeof(T));
-  h5::write_rows(comm, group, name, C::h5(), C::size, N, static_cast<int>(C::width), begin,
-                 static_cast<std::int64_t>(rows.size()), column.data(), what);
+// Ids per writer and round. A round holds on a rank its rows of the window (grouped by writer: in
+// id order, they already are), the block it writes and one column of it: ~2 x 184 bytes x 2^16
+// on 2 ranks, ~25 MB (at N = 1e7, 76 rounds of ~30 ms).
+constexpr std::int64_t kWriterIds = 1 << 16;
+
+// Ids per round (PARDEM_TEST_CHECKPOINT_WINDOW=K: K, so that small tests take many rounds).
+std::int64_t round_window(std::int64_t N, int P) {
+  const char* test = std::getenv("PARDEM_TEST_CHECKPOINT_WINDOW");
+  const std::int64_t w = test && std::atoll(test) > 0 ? std::atoll(test) : P * kWriterIds;
+  return std::max<std::int64_t>(1, std::min(N, w));
 }
+
+// The particle columns in /particles, round by round: each round's window of ids goes to its P
+// writers (contiguous blocks of the window), which place the rows by id and write their block
+// of every column.
+void write_particles(const Comm& comm, hid_t group, RowSource& source, std::int64_t N, std::int64_t W) {
+  const int P = comm.size(), me = comm.rank();
+  std::vector<h5::RowsDataset> columns;
+  columns.reserve(16);
+  for_each_row_field([&](const char* name, const char* what, auto member, auto) {
+    using T = std::remove_reference_t<decltype(ParticleRow{}.*member)>;
+    using C = ColumnType<T>;
+    static_assert(sizeof(T) == C::size * C::width, "a row field is not a packed array of its elements");
+    columns.emplace_back(group, name, C::h5(), C::size, N, static_cast<int>(C::width), what);
+  });
+  for (std::int64_t lo = 0; lo < N; lo += W) {
+    const std::int64_t n = std::min(N, lo + W) - lo, begin = lo + block_begin(n, P, me);
+    std::vector<ParticleRow> block;
+    {
+      std::vector<ParticleRow> mine;
+      source.rows(lo, lo + n, mine);
+      block = send_rows(comm, std::move(mine), [&](const ParticleRow& r) {
+        // (a row outside the window, from a faulty source, fails place_by_id, on its writer)
+        return block_of(std::clamp<std::int64_t>(static_cast<std::int64_t>(r.id) - lo, 0, n - 1), n, P);
+      });
+    }
+    const bool placed =
+        static_cast<std::int64_t>(block.size()) == lo + block_begin(n, P, me + 1) - begin && place_by_id(block, begin);
+    if (comm.any(!placed)) throw std::runtime_error("internal: the particle ids are not 0..N-1");
+    size_t c = 0;
+    std::vector<char> column;
+    for_each_row_field([&](const char*, const char*, auto member, auto) {
+      using T = std::remove_reference_t<decltype(ParticleRow{}.*member)>;
+      column.resize(block.size() * sizeof(T));
+      for (size_t k = 0; k < block.size(); ++k)
+        std::memcpy(column.data() + k * sizeof(T), &(block[k].*member), sizeof(T));
+      columns[c++].write(comm, begin, static_cast<std::int64_t>(block.size()), column.data());
+    });
+  }
+  for (h5::RowsDataset& d : columns) d.finish(comm);
+}
+
 template <class T>
 void read_column(const Comm& comm, hid_t group, const char* name, std::int64_t N, std::int64_t begin,
                  std::vector<ParticleRow>& rows, T ParticleRow::*member) {
@@ -190,26 +233,17 @@ bool is_hdf5_file(const std::string& path) {
   return read && std::memcmp(sig, "\x89HDF\r\n\x1a\n", 8) == 0;
 }
 
-CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunState state, std::vector<ParticleRow> rows,
-                              std::vector<HistoryRecord> records) {
+CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunState state, RowSource& source) {
   const double t0 = now();
   const int P = comm.size(), me = comm.rank();
-  const std::int64_t N = comm.sum(static_cast<std::int64_t>(rows.size()));
-  std::int64_t max_id = -1;
-  for (const auto& r : rows) max_id = std::max<std::int64_t>(max_id, r.id);
-  if (comm.max(max_id) != N - 1) throw Error("internal: particle ids are not 0..N-1; cannot checkpoint");
-
-  // Rows to the rank writing their block of ids.
-  std::vector<ParticleRow> block;
-  try {
-    block = rows_to_id_blocks(comm, std::move(rows), N);  // (rows freed once grouped)
-  } catch (const std::runtime_error& e) {
-    throw Error(std::string("internal: checkpoint: ") + e.what());
-  }
-  const std::int64_t begin = block_begin(N, P, me);
-  // The contact columns are made after the particle columns are written and freed: the rows'
-  // and the records' copies are not held together (a checkpoint's peak memory).
-  const std::int64_t M = comm.sum(static_cast<std::int64_t>(records.size()));
+  const std::int64_t N = comm.sum(source.particles());
+  if (comm.max(source.max_id()) != N - 1) throw Error("internal: particle ids are not 0..N-1; cannot checkpoint");
+  const std::int64_t M = comm.sum(source.contacts());
+  // Rolling and torsion springs (contact/rolling_torsion.hpp): written when any is non-zero, read
+  // as zeros when absent, so jobs without them keep their files.
+  const bool roll = comm.any(source.rolling());
+  const std::int64_t W = round_window(N, P);
+  source.set_window(W);
   state.particles = N;
   state.contacts = M;
   const std::string tmp = path + ".tmp";
@@ -233,15 +267,10 @@ CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunStat
     }
     {
       Handle gp = h5::create_group(file.get(), "particles");
-      for_each_row_field([&](const char* name, const char* what, auto member, auto) {
-        write_column(comm, gp.get(), name, what, N, begin, block, member);
-      });
-      std::vector<ParticleRow>().swap(block);  // (freed before the contacts are written)
+      write_particles(comm, gp.get(), source, N, W);
     }
-    const ContactColumns cc = contact_columns(comm, std::move(records), N);
-    if (cc.total != M) throw std::runtime_error("internal: a contact is held by two ranks");
     Handle gc = h5::create_group(file.get(), "contacts");
-    write_contact_columns(comm, gc.get(), M, cc);
+    write_contacts(comm, gc.get(), source, {N, W, M, roll});
     gc.reset();
     // The metadata is written at the flush: it fails, too, on a full disk.
     const bool flushed = H5Fflush(file.get(), H5F_SCOPE_LOCAL) >= 0;

@@ -2,6 +2,7 @@
 #include "checkpoint_contacts.hpp"
 
 #include <algorithm>
+#include <stdexcept>
 
 #include "hdf5_util.hpp"
 #include "pardem/parallel/blocks.hpp"
@@ -9,53 +10,64 @@
 
 namespace pardem::io {
 
-ContactColumns contact_columns(const Comm& comm, std::vector<HistoryRecord> records, std::int64_t N) {
-  const int P = comm.size();
-  std::vector<HistoryRecord> rec =
-      send_rows(comm, std::move(records), [&](const HistoryRecord& r) { return block_of(r.a, N, P); });
-  std::sort(rec.begin(), rec.end(), history_less);
-  ContactColumns c;
-  c.total = comm.sum(static_cast<std::int64_t>(rec.size()));
-  c.offset = comm.exscan(static_cast<std::int64_t>(rec.size()));
-  c.count = static_cast<std::int64_t>(rec.size());
-  c.pair.resize(2 * rec.size());
-  c.spring.resize(3 * rec.size());
-  c.state.resize(rec.size());
-  for (size_t k = 0; k < rec.size(); ++k) {
-    c.pair[2 * k] = rec[k].a;
-    c.pair[2 * k + 1] = rec[k].b;
-    for (int a = 0; a < 3; ++a) c.spring[3 * k + a] = rec[k].xi[a];
-    c.state[k] = rec[k].state;
-  }
-  // Rolling and torsion springs (contact/rolling_torsion.hpp): written when any is non-zero, read
-  // as zeros when absent, so jobs without them keep their files.
-  bool any = false;
-  for (const HistoryRecord& r : rec) any |= r.xr != Vec3::Zero() || r.xo != 0.0;
-  c.roll = comm.any(any);
-  if (c.roll) {
-    c.rolling.resize(3 * rec.size());
-    c.torsion.resize(rec.size());
-    for (size_t k = 0; k < rec.size(); ++k) {
-      for (int a = 0; a < 3; ++a) c.rolling[3 * k + a] = rec[k].xr[a];
-      c.torsion[k] = rec[k].xo;
-    }
-  }
-  return c;
+namespace {
+
+// One column of a round's records: `width` elements of type E per record, from get(record, out).
+template <class E, class Get>
+void write_field(const Comm& comm, h5::RowsDataset& d, std::int64_t offset, const std::vector<HistoryRecord>& rec,
+                 int width, Get get) {
+  std::vector<E> col(static_cast<size_t>(width) * rec.size());
+  for (size_t k = 0; k < rec.size(); ++k) get(rec[k], col.data() + static_cast<size_t>(width) * k);
+  d.write(comm, offset, static_cast<std::int64_t>(rec.size()), col.data());
 }
 
-void write_contact_columns(const Comm& comm, hid_t g, std::int64_t M, const ContactColumns& cc) {
+}  // namespace
+
+void write_contacts(const Comm& comm, hid_t g, const RowSource& source, const ContactRounds& rounds) {
   const hid_t d = H5T_NATIVE_DOUBLE;
-  h5::write_rows(comm, g, "pair", H5T_NATIVE_UINT32, 4, M, 2, cc.offset, cc.count, cc.pair.data(),
-                 "particle ids a < b of each touching contact");
-  h5::write_rows(comm, g, "spring", d, 8, M, 3, cc.offset, cc.count, cc.spring.data(),
-                 "tangential spring xi, oriented from a to b");
-  h5::write_rows(comm, g, "state", H5T_NATIVE_UINT8, 1, M, 1, cc.offset, cc.count, cc.state.data(),
-                 "contact state bits: 1 touching, 2 sliding");
-  if (!cc.roll) return;
-  h5::write_rows(comm, g, "rolling_spring", d, 8, M, 3, cc.offset, cc.count, cc.rolling.data(),
-                 "rolling spring xi_r (the same for a and b)");
-  h5::write_rows(comm, g, "torsion_spring", d, 8, M, 1, cc.offset, cc.count, cc.torsion.data(),
-                 "torsion spring xi_o along n (the same for a and b)");
+  const int P = comm.size();
+  const std::int64_t N = rounds.N, M = rounds.M;
+  std::vector<h5::RowsDataset> cols;
+  cols.reserve(5);
+  cols.emplace_back(g, "pair", H5T_NATIVE_UINT32, 4, M, 2, "particle ids a < b of each touching contact");
+  cols.emplace_back(g, "spring", d, 8, M, 3, "tangential spring xi, oriented from a to b");
+  cols.emplace_back(g, "state", H5T_NATIVE_UINT8, 1, M, 1, "contact state bits: 1 touching, 2 sliding");
+  if (rounds.roll) {
+    cols.emplace_back(g, "rolling_spring", d, 8, M, 3, "rolling spring xi_r (the same for a and b)");
+    cols.emplace_back(g, "torsion_spring", d, 8, M, 1, "torsion spring xi_o along n (the same for a and b)");
+  }
+  std::int64_t done = 0;  // contacts of the earlier rounds
+  for (std::int64_t lo = 0; lo < N; lo += rounds.W) {
+    const std::int64_t n = std::min(N, lo + rounds.W) - lo;
+    std::vector<HistoryRecord> rec;
+    {
+      std::vector<HistoryRecord> mine;
+      source.contacts(lo, lo + n, mine);
+      rec = send_rows(comm, std::move(mine), [&](const HistoryRecord& r) {
+        return block_of(std::clamp<std::int64_t>(static_cast<std::int64_t>(r.a) - lo, 0, n - 1), n, P);
+      });
+    }
+    std::sort(rec.begin(), rec.end(), history_less);
+    const std::int64_t count = static_cast<std::int64_t>(rec.size()), offset = done + comm.exscan(count);
+    done += comm.sum(count);
+    if (done > M) throw std::runtime_error("internal: the rounds hold more contacts than were counted");
+    write_field<std::uint32_t>(comm, cols[0], offset, rec, 2, [](const HistoryRecord& r, std::uint32_t* o) {
+      o[0] = r.a;
+      o[1] = r.b;
+    });
+    write_field<double>(comm, cols[1], offset, rec, 3, [](const HistoryRecord& r, double* o) {
+      for (int a = 0; a < 3; ++a) o[a] = r.xi[a];
+    });
+    write_field<std::uint8_t>(comm, cols[2], offset, rec, 1,
+                              [](const HistoryRecord& r, std::uint8_t* o) { o[0] = r.state; });
+    if (!rounds.roll) continue;
+    write_field<double>(comm, cols[3], offset, rec, 3, [](const HistoryRecord& r, double* o) {
+      for (int a = 0; a < 3; ++a) o[a] = r.xr[a];
+    });
+    write_field<double>(comm, cols[4], offset, rec, 1, [](const HistoryRecord& r, double* o) { o[0] = r.xo; });
+  }
+  if (done != M) throw std::runtime_error("internal: the rounds hold fewer contacts than were counted");
+  for (h5::RowsDataset& c : cols) c.finish(comm);
 }
 
 bool read_contact_records(const Comm& comm, hid_t g, std::int64_t M, std::int64_t N,

@@ -9,26 +9,25 @@
 
 #include "pardem/parallel/comm.hpp"
 #include "pardem/particles/history_record.hpp"
+#include "pardem/particles/row_source.hpp"
 
 namespace pardem::io {
 
-// This rank's block of the contact columns: contacts go to the rank of the block of their lower
-// id; sorted there, they are in global order.
-struct ContactColumns {
-  std::vector<std::uint32_t> pair;
-  std::vector<double> spring;
-  bool roll = false;                     // some contact has a rolling or torsion spring:
-  std::vector<double> rolling, torsion;  // then their columns
-  std::vector<std::uint8_t> state;
-  std::int64_t offset = 0, count = 0, total = 0;
+// What the rounds of the contact columns go over: windows of W ids of the lower id a, among the
+// N particles; M contacts in all, with rolling and torsion columns if `roll`.
+struct ContactRounds {
+  std::int64_t N = 0, W = 1, M = 0;
+  bool roll = false;
 };
-ContactColumns contact_columns(const Comm& comm, std::vector<HistoryRecord> records, std::int64_t N);
 
-// Collective: the columns of M contacts in group g.
-void write_contact_columns(const Comm& comm, hid_t g, std::int64_t M, const ContactColumns& cc);
+// Collective: the columns of the source's contacts in group g, round by round. A round's contacts
+// go to the rank of their block of the window (by a), are sorted there, and follow the earlier
+// rounds' in the file: in global order, as in one round.
+void write_contacts(const Comm& comm, hid_t g, const RowSource& source, const ContactRounds& rounds);
 
 // Collective: this rank's block of the M contacts of group g (the rolling and torsion springs zero
 // when the file has none). False if a row is not a valid id pair a < b < N.
-bool read_contact_records(const Comm& comm, hid_t g, std::int64_t M, std::int64_t N, std::vector<HistoryRecord>& records);
+bool read_contact_records(const Comm& comm, hid_t g, std::int64_t M, std::int64_t N,
+                          std::vector<HistoryRecord>& records);
 
 }  // namespace pardem::io

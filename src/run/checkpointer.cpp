@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <memory>
 #include <utility>
 
 #include "pardem/core/error.hpp"
@@ -110,7 +111,8 @@ io::CheckpointIO Checkpointer::write(const Engine& engine, const std::string& pa
   st.job_file = job_.file;
   st.run_id = progress_.run_id;
   memory_mark("before a checkpoint");
-  last_write_ = io::write_checkpoint(comm_, path, st, engine.owned_rows(), engine.owned_contacts());
+  const std::unique_ptr<RowSource> source = engine.row_source();
+  last_write_ = io::write_checkpoint(comm_, path, st, *source);
   memory_mark("after the checkpoint");
   last_checkpoint_ = path;
   wall_last_checkpoint_ = wall_seconds();

@@ -24,6 +24,7 @@
 #include "pardem/particles/history_record.hpp"
 #include "pardem/particles/particle_row.hpp"
 #include "pardem/particles/particle_store.hpp"
+#include "pardem/particles/row_source.hpp"
 
 namespace pardem {
 
@@ -146,10 +147,10 @@ class Engine {
   double ownership_margin() const { return margin_; }
 
   // --- rows in and out -----------------------------------------------------------------------
-  std::vector<ParticleRow> owned_rows() const;
-  // Each touching contact of the present list once over all ranks: by the rank that owns its
-  // lower-id particle, oriented from that id.
-  std::vector<HistoryRecord> owned_contacts() const;
+  // The owned rows and each touching contact of the present list once over all ranks (by the
+  // rank that owns its lower-id particle, oriented from that id), by window of ids, for a
+  // checkpoint: valid until the next step.
+  std::unique_ptr<RowSource> row_source() const;
 
   // --- state ---------------------------------------------------------------------------------
   const Comm& comm() const { return comm_; }

@@ -14,6 +14,7 @@
 #include "pardem/parallel/comm.hpp"
 #include "pardem/particles/history_record.hpp"
 #include "pardem/particles/particle_row.hpp"
+#include "pardem/particles/row_source.hpp"
 
 namespace pardem::io {
 
@@ -21,6 +22,7 @@ constexpr std::int64_t kCheckpointVersion = 1;
 constexpr const char* kCheckpointFormat = "pardem-mpi checkpoint";
 
 using pardem::ParticleRow;  // (particles/particle_row.hpp)
+using pardem::RowSource;    // (particles/row_source.hpp)
 
 // Where the run stands.
 struct RunState {
@@ -51,12 +53,12 @@ struct CheckpointIO {
 // file system (a collective HDF5 write that runs out of space on one rank only can hang);
 // errors (disk full, I/O) throw Error(kExitWrite) naming the file and the reason, on every
 // rank, after the temporary file is removed: the previous checkpoint is untouched.
-// `rows`: this rank's particles (ids 0..N-1 over all ranks, any order); `records`:
-// every contact once over all ranks (any order, a < b). Both are taken by value and freed as
-// soon as they are redistributed (move them in): the copies a checkpoint makes set a run's peak
-// memory.
-CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunState state, std::vector<ParticleRow> rows,
-                              std::vector<HistoryRecord> records);
+// `source`: this rank's particles (ids 0..N-1 over all ranks) and contacts (each once over all
+// ranks, a < b), taken from it in rounds of a window of ids (P x 2^16; the environment's
+// PARDEM_TEST_CHECKPOINT_WINDOW=K: K, for tests), each round sent to the ranks that write it and
+// freed: what a checkpoint holds beside the run is one window, not a copy of every row (a run's
+// peak memory). The file does not depend on the window.
+CheckpointIO write_checkpoint(const Comm& comm, const std::string& path, RunState state, RowSource& source);
 
 // Collective. Validates format, version, datasets, shapes and checksums (Error with status
 // kExitCheckpoint naming the file and the problem); each rank gets a contiguous block of the
