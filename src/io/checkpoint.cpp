@@ -71,7 +71,7 @@ constexpr std::int64_t kContactBytes = 2 * 4 + 3 * 8 + 1;  // pair, spring, stat
 
 // Ids per writer and round. A round holds on a rank its rows of the window (grouped by writer: in
 // id order, they already are), the block it writes and one column of it: ~2 x 184 bytes x 2^16
-// on 2 ranks, ~25 MB (at N = 1e7, 76 rounds of ~30 ms).
+// on 2 ranks, ~25 MB (at N = 1e7, 76 rounds).
 constexpr std::int64_t kWriterIds = 1 << 16;
 
 // Ids per round (PARDEM_TEST_CHECKPOINT_WINDOW=K: K, so that small tests take many rounds).
@@ -110,13 +110,16 @@ void write_particles(const Comm& comm, hid_t group, RowSource& source, std::int6
     if (comm.any(!placed)) throw std::runtime_error("internal: the particle ids are not 0..N-1");
     size_t c = 0;
     std::vector<char> column;
+    std::vector<std::string> why(columns.size());
     for_each_row_field([&](const char*, const char*, auto member, auto) {
       using T = std::remove_reference_t<decltype(ParticleRow{}.*member)>;
       column.resize(block.size() * sizeof(T));
       for (size_t k = 0; k < block.size(); ++k)
         std::memcpy(column.data() + k * sizeof(T), &(block[k].*member), sizeof(T));
-      columns[c++].write(comm, begin, static_cast<std::int64_t>(block.size()), column.data());
+      why[c] = columns[c].write_own(begin, static_cast<std::int64_t>(block.size()), column.data());
+      ++c;
     });
+    h5::agree_written(comm, columns, why);  // (once a round: a full disk may fail one rank only)
   }
   for (h5::RowsDataset& d : columns) d.finish(comm);
 }

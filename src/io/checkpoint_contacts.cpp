@@ -14,11 +14,11 @@ namespace {
 
 // One column of a round's records: `width` elements of type E per record, from get(record, out).
 template <class E, class Get>
-void write_field(const Comm& comm, h5::RowsDataset& d, std::int64_t offset, const std::vector<HistoryRecord>& rec,
-                 int width, Get get) {
+std::string write_field(h5::RowsDataset& d, std::int64_t offset, const std::vector<HistoryRecord>& rec, int width,
+                        Get get) {
   std::vector<E> col(static_cast<size_t>(width) * rec.size());
   for (size_t k = 0; k < rec.size(); ++k) get(rec[k], col.data() + static_cast<size_t>(width) * k);
-  d.write(comm, offset, static_cast<std::int64_t>(rec.size()), col.data());
+  return d.write_own(offset, static_cast<std::int64_t>(rec.size()), col.data());
 }
 
 }  // namespace
@@ -51,20 +51,23 @@ void write_contacts(const Comm& comm, hid_t g, const RowSource& source, const Co
     const std::int64_t count = static_cast<std::int64_t>(rec.size()), offset = done + comm.exscan(count);
     done += comm.sum(count);
     if (done > M) throw std::runtime_error("internal: the rounds hold more contacts than were counted");
-    write_field<std::uint32_t>(comm, cols[0], offset, rec, 2, [](const HistoryRecord& r, std::uint32_t* o) {
+    std::vector<std::string> why(cols.size());
+    why[0] = write_field<std::uint32_t>(cols[0], offset, rec, 2, [](const HistoryRecord& r, std::uint32_t* o) {
       o[0] = r.a;
       o[1] = r.b;
     });
-    write_field<double>(comm, cols[1], offset, rec, 3, [](const HistoryRecord& r, double* o) {
+    why[1] = write_field<double>(cols[1], offset, rec, 3, [](const HistoryRecord& r, double* o) {
       for (int a = 0; a < 3; ++a) o[a] = r.xi[a];
     });
-    write_field<std::uint8_t>(comm, cols[2], offset, rec, 1,
-                              [](const HistoryRecord& r, std::uint8_t* o) { o[0] = r.state; });
-    if (!rounds.roll) continue;
-    write_field<double>(comm, cols[3], offset, rec, 3, [](const HistoryRecord& r, double* o) {
-      for (int a = 0; a < 3; ++a) o[a] = r.xr[a];
-    });
-    write_field<double>(comm, cols[4], offset, rec, 1, [](const HistoryRecord& r, double* o) { o[0] = r.xo; });
+    why[2] = write_field<std::uint8_t>(cols[2], offset, rec, 1,
+                                       [](const HistoryRecord& r, std::uint8_t* o) { o[0] = r.state; });
+    if (rounds.roll) {
+      why[3] = write_field<double>(cols[3], offset, rec, 3, [](const HistoryRecord& r, double* o) {
+        for (int a = 0; a < 3; ++a) o[a] = r.xr[a];
+      });
+      why[4] = write_field<double>(cols[4], offset, rec, 1, [](const HistoryRecord& r, double* o) { o[0] = r.xo; });
+    }
+    h5::agree_written(comm, cols, why);  // (once a round: a full disk may fail one rank only)
   }
   if (done != M) throw std::runtime_error("internal: the rounds hold fewer contacts than were counted");
   for (h5::RowsDataset& c : cols) c.finish(comm);

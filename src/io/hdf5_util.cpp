@@ -212,6 +212,21 @@ void RowsDataset::write(const Comm& comm, std::int64_t offset, std::int64_t coun
   sum_ += local_checksum(offset, count, row_bytes_, data);
 }
 
+std::string RowsDataset::write_own(std::int64_t offset, std::int64_t count, const void* data) {
+  if (count <= 0) return "";
+  Handle fspace(H5Dget_space(d_.get()), H5Sclose);
+  hsize_t start[2] = {static_cast<hsize_t>(offset), 0},
+          cnt[2] = {static_cast<hsize_t>(count), static_cast<hsize_t>(width_)};
+  Handle mspace(H5Screate_simple(width_ == 1 ? 1 : 2, cnt, nullptr), H5Sclose);
+  H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, start, nullptr, cnt, nullptr);
+  if (H5Dwrite(d_.get(), type_, mspace.get(), fspace.get(), H5P_DEFAULT, data) < 0) {
+    const std::string why = error_text();
+    return why.empty() ? "failed" : why;
+  }
+  sum_ += local_checksum(offset, count, row_bytes_, data);
+  return "";
+}
+
 std::uint64_t RowsDataset::finish(const Comm& comm) {
   std::uint64_t sum = sum_;  // (a sum of per-row hashes: the same over any slabs)
   MPI_Allreduce(MPI_IN_PLACE, &sum, 1, MPI_UINT64_T, MPI_SUM, comm.raw());
@@ -219,6 +234,17 @@ std::uint64_t RowsDataset::finish(const Comm& comm) {
   check(a.valid() ? H5Awrite(a.get(), H5T_NATIVE_UINT64, &sum) : -1, "cannot write attribute checksum");
   d_.reset();
   return sum;
+}
+
+void agree_written(const Comm& comm, const std::vector<RowsDataset>& columns, const std::vector<std::string>& why) {
+  std::int64_t first = static_cast<std::int64_t>(why.size());
+  for (size_t c = why.size(); c-- > 0;)
+    if (!why[c].empty()) first = static_cast<std::int64_t>(c);
+  first = -comm.max(-first);
+  if (first >= static_cast<std::int64_t>(why.size())) return;
+  const std::string& mine = why[static_cast<size_t>(first)];
+  throw std::runtime_error("cannot write dataset '" + columns[static_cast<size_t>(first)].name() + "'" +
+                           (mine.empty() ? "" : ": " + mine));
 }
 
 std::uint64_t write_rows(const Comm& comm, hid_t parent, const char* name, hid_t type, size_t elem_size,

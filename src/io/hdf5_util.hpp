@@ -79,6 +79,11 @@ class RowsDataset {
               const char* description);
   // This rank's rows [offset, offset + count) (the ranks' slabs of one call do not overlap).
   void write(const Comm& comm, std::int64_t offset, std::int64_t count, const void* data);
+  // The same, by this rank alone (independent I/O: no rank waits for another, as a collective
+  // write of each column of each round of a checkpoint would, ~5 s a round on a loaded machine):
+  // "" or why it failed. The caller agrees on failures (comm.any) before any rank throws.
+  std::string write_own(std::int64_t offset, std::int64_t count, const void* data);
+  const std::string& name() const { return name_; }
   // The dataset's checksum (the same on every rank), stored as its attribute.
   std::uint64_t finish(const Comm& comm);
 
@@ -91,6 +96,10 @@ class RowsDataset {
   int width_;
   std::uint64_t sum_ = 0;  // this rank's rows' share
 };
+
+// Collective, after write_own of each column (why[c]: its result): throws, on every rank, naming
+// the first column that failed on some rank (with this rank's reason, if it failed there too).
+void agree_written(const Comm& comm, const std::vector<RowsDataset>& columns, const std::vector<std::string>& why);
 
 // Collective write of a dataset of `total` rows of `width` elements, this rank's rows starting at
 // `offset`, in one slab. Returns the dataset's checksum (the same on every rank), stored as its
