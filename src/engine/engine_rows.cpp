@@ -15,13 +15,38 @@
 
 namespace pardem {
 
-// The rows are freed once grouped for sending (moved in): the caller's, the grouped and the received
-// copies beside the store were a restart's peak memory (4.1 GB per rank at N = 1e7 on 2 ranks).
+namespace {
+// Rows and records travel to their owners in rounds of at most this many per rank
+// (PARDEM_TEST_RECORD_ROUND=K: rounds of K, so that small tests take many, uneven rounds).
+std::int64_t start_round() {
+  const char* test_round = std::getenv("PARDEM_TEST_RECORD_ROUND");
+  return test_round && std::atoll(test_round) > 0 ? std::atoll(test_round) : 1 << 18;
+}
+}  // namespace
+
+// The store is sized once for what will arrive (counted first), then each round's received rows
+// go straight into it: a start holds its input, the store and one round's copies, not the
+// input's grouped and received copies beside the store (at N = 1e7 on 2 ranks that was a
+// restart's peak: 3.85 GB per rank against 2.9 GB between steps). The store's order is then the
+// rounds', not one exchange's: the first rebuild sorts the owned particles by key either way.
 void Engine::fill_store(std::vector<ParticleRow>&& rows) {
-  const auto mine = send_rows(comm_, std::move(rows), [&](const ParticleRow& r) { return dec_->owner(r.pos); });
-  store_.resize(static_cast<Index>(mine.size()));
-  store_.n_owned = static_cast<Index>(mine.size());
-  for (size_t k = 0; k < mine.size(); ++k) store_row(store_, static_cast<Index>(k), mine[k]);
+  auto owner = [&](const ParticleRow& r) { return dec_->owner(r.pos); };
+  std::vector<std::int64_t> count(static_cast<size_t>(comm_.size()), 0);
+  for (const ParticleRow& r : rows) ++count[static_cast<size_t>(owner(r))];
+  std::int64_t total = 0;
+  for (std::int64_t c : comm_.alltoall_counts(count)) total += c;
+  store_.resize(static_cast<Index>(total));
+  store_.n_owned = static_cast<Index>(total);
+  const std::int64_t n = static_cast<std::int64_t>(rows.size()), R = start_round();
+  const std::int64_t rounds = comm_.max((n + R - 1) / R);
+  Index at = 0;
+  for (std::int64_t q = 0; q < rounds; ++q) {
+    const auto first = rows.begin() + std::min(n, q * R), last = rows.begin() + std::min(n, (q + 1) * R);
+    const std::vector<ParticleRow> mine = send_rows(comm_, std::vector<ParticleRow>(first, last), owner);
+    for (const ParticleRow& r : mine) store_row(store_, at++, r);
+  }
+  if (at != store_.n_owned) throw Error("internal: the rows that arrived are not the rows counted");
+  std::vector<ParticleRow>().swap(rows);
 }
 
 // Contacts read with the rows go to the owners of both their particles. Owners are found
@@ -53,9 +78,7 @@ std::vector<HistoryRecord> Engine::records_to_owners(const std::vector<HistoryRe
     int end;
     int pad;
   };
-  // (PARDEM_TEST_RECORD_ROUND=K: rounds of K, so that small tests take many, uneven rounds)
-  const char* test_round = std::getenv("PARDEM_TEST_RECORD_ROUND");
-  const std::int64_t kRound = test_round && std::atoll(test_round) > 0 ? std::atoll(test_round) : 1 << 18;
+  const std::int64_t kRound = start_round();
   const std::int64_t n = static_cast<std::int64_t>(records.size());
   const std::int64_t rounds = comm_.max((n + kRound - 1) / kRound);
   std::vector<HistoryRecord> here;
