@@ -27,7 +27,7 @@ void memory_mark(const char* where) {
   }
   traced_peak_kb = std::max(traced_peak_kb, hwm);
   log_info(format("memory trace: %s: resident %.1f MB, peak since the last mark %.1f MB, peak so far %.1f MB (rank 0)",
-                  where, rss / 1024.0, hwm / 1024.0, traced_peak_kb / 1024.0));
+                  where, rss * 1.024e-3, hwm * 1.024e-3, traced_peak_kb * 1.024e-3));  // (MB: 1e6 bytes)
   // The next mark's peak is the peak of what runs in between (Linux: "5" resets VmHWM to VmRSS).
   if (std::FILE* f = std::fopen("/proc/self/clear_refs", "w")) {
     std::fputs("5", f);

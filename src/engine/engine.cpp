@@ -27,8 +27,12 @@ Engine::Engine(const Comm& comm, const EngineConfig& config, std::unique_ptr<Dec
   list_.rolling = config_.law.rolling.on();  // (the list keeps rolling and torsion springs)
   total_particles_ = comm_.sum(static_cast<std::int64_t>(rows.size()));
   fill_store(std::move(rows));
+  memory_mark("engine: rows in the store");
   if (start == EngineStart::Resume) {
-    records_ = records_to_owners(records);
+    if (list_.rolling)
+      records_ = records_to_owners<HistoryRecord>(records);
+    else  // (compact from the start: the owners' copies were a restart's peak memory)
+      pending_springs_ = records_to_owners<SpringRecord>(records);
     std::vector<HistoryRecord>().swap(records);
     records_pending_ = true;
   }
@@ -52,8 +56,9 @@ void Engine::rebuild(bool new_keys, bool migrate) {
   // the contacts read with the rows or moved by a decomposition switch are converted first.
   std::vector<SpringRecord> springs;
   if (records_pending_) {
-    springs = spring_records(records_);
+    springs = records_.empty() ? std::move(pending_springs_) : spring_records(records_);
     std::vector<HistoryRecord>().swap(records_);
+    std::vector<SpringRecord>().swap(pending_springs_);
   }
   rebuild_with(springs, new_keys, migrate);
 }

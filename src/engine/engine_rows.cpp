@@ -56,7 +56,8 @@ void Engine::fill_store(std::vector<ParticleRow>&& rows) {
 // result is bounded (~100 MB per rank): all at once, they were the peak memory of a restart at
 // N = 1e7 (11.3 GB per rank against 3.3 GB in the step loop). A record whose ends a rank both
 // owns reaches it twice: the copy for end b is dropped there.
-std::vector<HistoryRecord> Engine::records_to_owners(const std::vector<HistoryRecord>& records) const {
+template <class R>
+std::vector<R> Engine::records_to_owners(const std::vector<HistoryRecord>& records) const {
   const int P = comm_.size();
   const std::int64_t N = total_particles_;
   struct Owner {
@@ -81,7 +82,7 @@ std::vector<HistoryRecord> Engine::records_to_owners(const std::vector<HistoryRe
   const std::int64_t kRound = start_round();
   const std::int64_t n = static_cast<std::int64_t>(records.size());
   const std::int64_t rounds = comm_.max((n + kRound - 1) / kRound);
-  std::vector<HistoryRecord> here;
+  std::vector<R> here;
   here.reserve(static_cast<size_t>(n + n / 8));  // (about as many as came in: not regrown)
   for (std::int64_t round = 0; round < rounds; ++round) {
     std::vector<Tagged> tagged;  // each record to the directory blocks of a and of b
@@ -95,12 +96,19 @@ std::vector<HistoryRecord> Engine::records_to_owners(const std::vector<HistoryRe
     const auto got = send_rows(
         comm_, at_dir, [&](const Tagged& t) { return owner_of[static_cast<size_t>((t.end ? t.r.b : t.r.a) - begin)]; });
     std::vector<Tagged>().swap(at_dir);
-    for (const Tagged& t : got)
-      if (t.end == 0 || !own(t.r.a)) here.push_back(t.r);
+    for (const Tagged& t : got) {
+      if (t.end != 0 && own(t.r.a)) continue;
+      if constexpr (R::kRolling)
+        here.push_back(t.r);
+      else
+        here.push_back({t.r.a, t.r.b, t.r.xi, t.r.state});
+    }
   }
   sort_unique(here);
   return here;
 }
+template std::vector<HistoryRecord> Engine::records_to_owners(const std::vector<HistoryRecord>&) const;
+template std::vector<SpringRecord> Engine::records_to_owners(const std::vector<HistoryRecord>&) const;
 
 namespace {
 

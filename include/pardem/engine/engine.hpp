@@ -213,7 +213,8 @@ class Engine {
   void check_step(const std::array<double, 6>& red, const std::array<double, 6>& mine, double max_step);
   [[noreturn]] void stop_numerical(bool mine, const std::string& message);
   void fill_store(std::vector<ParticleRow>&& rows);
-  std::vector<HistoryRecord> records_to_owners(const std::vector<HistoryRecord>& records) const;
+  template <class R>  // HistoryRecord, or SpringRecord without rolling resistance
+  std::vector<R> records_to_owners(const std::vector<HistoryRecord>& records) const;
 
   const Comm& comm_;
   EngineConfig config_;
@@ -226,6 +227,7 @@ class Engine {
   PairList list_;
   std::vector<HistoryRecord> records_;
   bool records_pending_ = false;  // records_ holds contacts read with the rows (first rebuild)
+  std::vector<SpringRecord> pending_springs_;  // ... or these, without rolling resistance
   ContactTally tally_;
   bool tally_current_ = false;  // tally_ is of the present state
   ForceReport force_report_;
