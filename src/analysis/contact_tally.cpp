@@ -23,7 +23,10 @@ void ContactTally::begin(const ParticleStore& s, const contact::LawParams& law, 
   if (keep_) kept_.reserve(expected);
 }
 
-void ContactTally::release() {
+void ContactTally::release() {  // (then it counts no contacts, as the freed samples did)
+  for (auto& a : sums_) a.clear();
+  for (auto& a : polar_) a.clear();
+  polar_count_.fill(0);
   std::vector<int>().swap(z_);
   std::vector<double>().swap(fn_);
   std::vector<std::uint8_t>().swap(sliding_);

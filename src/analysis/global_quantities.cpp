@@ -3,7 +3,6 @@
 #include <cmath>
 
 #include "pardem/core/constants.hpp"
-#include "pardem/core/error.hpp"
 
 namespace pardem {
 
@@ -108,8 +107,10 @@ GlobalQuantities compute_global(const Comm& comm, const ParticleStore& s, const 
                                 const AnalysisContext& ctx) {
   std::vector<ExactAccumulator> acc(kChannels);
   std::vector<std::int64_t> cnt(3, 0);  // particles, contacts, rattlers
-  const std::vector<int>& z = tally.contacts_of_owned();
-  if (z.size() != static_cast<size_t>(s.n_owned)) throw Error("internal: the analysis needs a recorded evaluation");
+  // (a released tally, after its output step, has no counts: no contacts, as freed samples had)
+  const bool counted = tally.contacts_of_owned().size() == static_cast<size_t>(s.n_owned);
+  const std::vector<int> none(counted ? 0 : static_cast<size_t>(s.n_owned), 0);
+  const std::vector<int>& z = counted ? tally.contacts_of_owned() : none;
   using T = ContactTally;
   for (int k = 0; k < 9; ++k) {
     acc[kStress + k] = tally.sums()[T::kStress + k];

@@ -26,7 +26,8 @@ class ContactTally final : public SampleSink {
   // Empties it for an evaluation of `s` under `law`; `expected`: contacts to reserve room for.
   void begin(const ParticleStore& s, const contact::LawParams& law, size_t expected);
   void take(const ParticleStore& s, const ContactSample* c, size_t n) override;
-  // Frees the per-contact and per-particle arrays (after the evaluation's measurements).
+  // Frees the per-contact and per-particle arrays and empties the sums (after the evaluation's
+  // measurements): a released tally counts no contacts.
   void release();
   // Keep every counted contact's whole sample too (snapshots, tests), from the next begin().
   void keep_samples(bool on) { keep_ = on; }
